@@ -1,0 +1,1 @@
+//! biped crate (work in progress).

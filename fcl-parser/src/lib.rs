@@ -1,0 +1,1 @@
+//! fcl-parser crate (work in progress).

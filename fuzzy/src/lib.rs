@@ -1,0 +1,1 @@
+//! fuzzy crate (work in progress).
