@@ -1,1 +1,5 @@
 //! biped crate (work in progress).
+
+pub mod plot;
+pub mod summary;
+pub mod trajectory;

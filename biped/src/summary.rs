@@ -1,0 +1,415 @@
+//! The paper's narrative markers and run diagnostics, computed from a [`Trajectory`]
+//! (what `summary.json` holds). Marker definitions are those of `biped-model.md`: times are
+//! read off the output grid, so their resolution is the output interval.
+
+use serde::{Deserialize, Serialize};
+
+use crate::trajectory::Trajectory;
+
+/// A share triple of the three strategies (each in [0, 1], summing to 1 for the paper's HLC).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Shares {
+    /// Zero strategy.
+    pub zero: f64,
+    /// Ankle strategy.
+    pub ankle: f64,
+    /// Hip strategy.
+    pub hip: f64,
+}
+
+/// The initial projection of the scenario's posture onto the constraint c(q) = 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Projection {
+    /// Posture as given by the scenario [deg].
+    pub q0_deg: [f64; 6],
+    /// Posture after projection, the actual start [deg].
+    pub q_start_deg: [f64; 6],
+    /// Euclidean norm of the correction [deg].
+    pub correction_deg: f64,
+}
+
+/// Energy change against the work put in, over the whole run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct EnergyBalance {
+    /// Mechanical energy at t = 0 [J].
+    pub initial: f64,
+    /// Mechanical energy at the end [J].
+    pub r#final: f64,
+    /// Actuator work ∫ τ·q̇ dt [J].
+    pub actuator_work: f64,
+    /// Work of external disturbances [J].
+    pub external_work: f64,
+    /// (final − initial) − (actuator + external work) [J]: what integration and Baumgarte
+    /// stabilisation lost or gained; ideally 0.
+    pub residual: f64,
+    /// |residual| relative to the larger of |ΔE| and the total |work|.
+    pub relative_residual: f64,
+}
+
+/// Contact diagnostics (the paper assumes no foot lifts).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Contact {
+    /// Smallest vertical ground force on the free foot [N]; < 0 means it would lift.
+    pub min_free_normal_force: f64,
+    /// Smallest vertical ground force on the support foot [N].
+    pub min_support_normal_force: f64,
+    /// Smallest support-foot centre of pressure along y [m].
+    pub cop_min: f64,
+    /// Largest support-foot centre of pressure along y [m].
+    pub cop_max: f64,
+    /// Output samples where a foot's normal force was negative.
+    pub lift_violations: usize,
+    /// Output samples where the centre of pressure left the support foot.
+    pub cop_violations: usize,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Strategy shares at t = 0 (after the initial projection).
+    pub shares_t0: Shares,
+    /// First time the hip share is ≤ 1e-9 [s].
+    pub t_hip_share_zero: Option<f64>,
+    /// First time the zero share is ≥ 0.999 [s].
+    pub t_first_full_zero: Option<f64>,
+    /// First time every joint is within 5° of the desired posture [s].
+    pub t_within_5deg: Option<f64>,
+    /// First time every joint is within 2° [s].
+    pub t_within_2deg: Option<f64>,
+    /// First time every joint is within 1° [s].
+    pub t_within_1deg: Option<f64>,
+    /// Time after which every joint stays within 5° until the end [s] (settling time).
+    pub t_settled_5deg: Option<f64>,
+    /// Strategy shares at the end of the run.
+    pub shares_final: Shares,
+    /// q_i − q_des,i at the end [deg].
+    pub final_error_deg: [f64; 6],
+    /// Largest |τ_i| over the run [N·m].
+    pub peak_abs_torque: [f64; 6],
+    /// Which joints are at ±Tmax at t = 0.
+    pub saturated_at_t0: [bool; 6],
+    /// Largest |c(q)| over the output samples [m].
+    pub max_constraint_norm: f64,
+    /// Energy bookkeeping.
+    pub energy_balance: EnergyBalance,
+    /// Contact diagnostics.
+    pub contact: Contact,
+    /// The initial projection.
+    pub projection: Projection,
+    /// Wall-clock time of the simulation [s].
+    pub wall_time_s: f64,
+    /// Integrator steps taken.
+    pub steps: u64,
+}
+
+/// Run facts the trajectory does not hold.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunInfo {
+    /// The initial projection.
+    pub projection: Projection,
+    /// Wall-clock time [s].
+    pub wall_time_s: f64,
+    /// Integrator steps.
+    pub steps: u64,
+}
+
+/// Joints count as saturated when within this fraction of Tmax.
+const SATURATION_TOL: f64 = 1e-6;
+
+impl Summary {
+    /// Computes the markers and diagnostics of `traj`.
+    pub fn compute(traj: &Trajectory, info: RunInfo) -> Summary {
+        let s = &traj.samples;
+        let first = s.first().copied().unwrap_or_default();
+        let last = s.last().copied().unwrap_or_default();
+        let first_t = |pred: &dyn Fn(&crate::trajectory::Sample) -> bool| {
+            s.iter().find(|p| pred(p)).map(|p| p.t)
+        };
+        let max_err_deg = |p: &crate::trajectory::Sample| {
+            p.q.iter()
+                .zip(&traj.q_des)
+                .map(|(q, d)| (q - d).abs().to_degrees())
+                .fold(0.0, f64::max)
+        };
+        let within = |deg: f64| first_t(&|p| max_err_deg(p) <= deg);
+        // Settling: the sample after the last one outside the band (None if the end is outside).
+        let t_settled_5deg = match s.iter().rposition(|p| max_err_deg(p) > 5.0) {
+            None => s.first().map(|p| p.t),
+            Some(i) => s.get(i + 1).map(|p| p.t),
+        };
+        let mut peak = [0.0f64; 6];
+        let mut max_c = 0.0f64;
+        let mut contact = Contact {
+            min_free_normal_force: f64::INFINITY,
+            min_support_normal_force: f64::INFINITY,
+            cop_min: f64::INFINITY,
+            cop_max: f64::NEG_INFINITY,
+            lift_violations: 0,
+            cop_violations: 0,
+        };
+        let foot = traj.geometry.support_foot;
+        for p in s {
+            for (m, t) in peak.iter_mut().zip(&p.tau) {
+                *m = m.max(t.abs());
+            }
+            max_c = max_c.max(p.c_norm);
+            contact.min_free_normal_force = contact.min_free_normal_force.min(p.free_normal_force);
+            contact.min_support_normal_force =
+                contact.min_support_normal_force.min(p.support_normal_force);
+            contact.cop_min = contact.cop_min.min(p.cop_y);
+            contact.cop_max = contact.cop_max.max(p.cop_y);
+            if p.free_normal_force < 0.0 || p.support_normal_force < 0.0 {
+                contact.lift_violations += 1;
+            }
+            if p.cop_y < foot[0] || p.cop_y > foot[1] {
+                contact.cop_violations += 1;
+            }
+        }
+        if s.is_empty() {
+            contact = Contact::default();
+        }
+        let work = last.actuator_work + last.external_work;
+        let delta = last.energy - first.energy;
+        let residual = delta - work;
+        let scale = delta.abs().max(work.abs());
+        let energy_balance = EnergyBalance {
+            initial: first.energy,
+            r#final: last.energy,
+            actuator_work: last.actuator_work,
+            external_work: last.external_work,
+            residual,
+            relative_residual: if scale > 0.0 {
+                residual.abs() / scale
+            } else {
+                0.0
+            },
+        };
+        let mut final_error_deg = [0.0; 6];
+        let mut saturated_at_t0 = [false; 6];
+        for i in 0..6 {
+            final_error_deg[i] = (last.q[i] - traj.q_des[i]).to_degrees();
+            saturated_at_t0[i] =
+                !s.is_empty() && first.tau[i].abs() >= traj.tmax * (1.0 - SATURATION_TOL);
+        }
+        let shares = |p: &crate::trajectory::Sample| Shares {
+            zero: p.p_zero,
+            ankle: p.p_ankle,
+            hip: p.p_hip,
+        };
+        Summary {
+            scenario: traj.name.clone(),
+            duration: traj.duration(),
+            shares_t0: shares(&first),
+            t_hip_share_zero: first_t(&|p| p.p_hip <= 1e-9),
+            t_first_full_zero: first_t(&|p| p.p_zero >= 0.999),
+            t_within_5deg: within(5.0),
+            t_within_2deg: within(2.0),
+            t_within_1deg: within(1.0),
+            t_settled_5deg,
+            shares_final: shares(&last),
+            final_error_deg,
+            peak_abs_torque: peak,
+            saturated_at_t0,
+            max_constraint_norm: max_c,
+            energy_balance,
+            contact,
+            projection: info.projection,
+            wall_time_s: info.wall_time_s,
+            steps: info.steps,
+        }
+    }
+
+    /// A short human-readable table (what `biped simulate` prints).
+    pub fn table(&self) -> String {
+        let t = |v: Option<f64>| v.map_or_else(|| "never".to_string(), |x| format!("{x:.3} s"));
+        let mut out = String::new();
+        let row = |out: &mut String, k: &str, v: String| {
+            out.push_str(&format!("  {k:<34} {v}\n"));
+        };
+        out.push_str(&format!(
+            "scenario {} ({:.2} s simulated)\n",
+            self.scenario, self.duration
+        ));
+        row(
+            &mut out,
+            "shares at t=0 (zero/ankle/hip)",
+            format!(
+                "{:.1} % / {:.1} % / {:.1} %",
+                100.0 * self.shares_t0.zero,
+                100.0 * self.shares_t0.ankle,
+                100.0 * self.shares_t0.hip
+            ),
+        );
+        row(&mut out, "hip share reaches 0", t(self.t_hip_share_zero));
+        row(&mut out, "100 % zero strategy", t(self.t_first_full_zero));
+        row(&mut out, "every joint within 5 deg", t(self.t_within_5deg));
+        row(&mut out, "every joint within 2 deg", t(self.t_within_2deg));
+        row(
+            &mut out,
+            "final split zero/ankle",
+            format!(
+                "{:.1} % / {:.1} %",
+                100.0 * self.shares_final.zero,
+                100.0 * self.shares_final.ankle
+            ),
+        );
+        let sat = self.saturated_at_t0.iter().filter(|b| **b).count();
+        row(&mut out, "joints at +-Tmax at t=0", format!("{sat} of 6"));
+        let fe = self
+            .final_error_deg
+            .iter()
+            .map(|e| format!("{e:.2}"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        row(&mut out, "final error (deg)", fe);
+        row(
+            &mut out,
+            "max |c(q)|",
+            format!("{:.2e} m", self.max_constraint_norm),
+        );
+        row(
+            &mut out,
+            "energy residual",
+            format!(
+                "{:.2e} J (relative {:.1e})",
+                self.energy_balance.residual, self.energy_balance.relative_residual
+            ),
+        );
+        row(
+            &mut out,
+            "min free-foot normal force",
+            format!(
+                "{:.3} N ({} lift, {} CoP violations)",
+                self.contact.min_free_normal_force,
+                self.contact.lift_violations,
+                self.contact.cop_violations
+            ),
+        );
+        row(
+            &mut out,
+            "projection correction",
+            format!("{:.3} deg", self.projection.correction_deg),
+        );
+        row(
+            &mut out,
+            "wall time / steps",
+            format!("{:.3} s / {}", self.wall_time_s, self.steps),
+        );
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::{Geometry, Sample};
+
+    fn synthetic() -> Trajectory {
+        // Exponential approach from 10 deg error with tau = 1/s; shares ramp linearly.
+        let dt = 1e-3;
+        let samples = (0..=3000)
+            .map(|i| {
+                let t = i as f64 * dt;
+                let e = 10f64.to_radians() * (-t).exp();
+                let p_hip = (0.2 - t).max(0.0);
+                let p_zero = (t - 0.5).clamp(0.0, 1.0);
+                Sample {
+                    t,
+                    q: [e, -e, e, 0.5 * e, 0.0, 0.0],
+                    tau: [if i == 0 { -1.24 } else { 0.3 }, 0.1, 0.0, 0.0, 0.0, 0.0],
+                    p_hip,
+                    p_zero,
+                    p_ankle: 1.0 - p_hip - p_zero,
+                    c_norm: 1e-13 * t,
+                    energy: 1.0 - 0.1 * t,
+                    actuator_work: -0.1 * t,
+                    free_normal_force: 1.0 - t,
+                    support_normal_force: 5.0,
+                    cop_y: 0.0,
+                    ..Sample::default()
+                }
+            })
+            .collect();
+        Trajectory {
+            name: "synthetic".into(),
+            geometry: Geometry {
+                a1: 0.225,
+                a2: 0.225,
+                a_g: 0.15,
+                l: 0.26,
+                support: [-0.1125, 0.32],
+                support_foot: [-0.1125, 0.05625],
+            },
+            q_des: [0.0; 6],
+            tmax: 1.24,
+            samples,
+        }
+    }
+
+    #[test]
+    fn markers_match_the_closed_form_of_the_synthetic_run() {
+        let s = Summary::compute(&synthetic(), RunInfo::default());
+        let close = |a: Option<f64>, b: f64| {
+            let a = a.expect("marker reached");
+            assert!((a - b).abs() <= 1e-3 + 1e-12, "{a} vs {b}");
+        };
+        // 10 exp(-t) <= d  <=>  t >= ln(10/d); read off a 1 ms grid (first sample past it).
+        close(s.t_within_5deg, (10f64 / 5.0).ln());
+        close(s.t_within_2deg, (10f64 / 2.0).ln());
+        close(s.t_within_1deg, (10f64).ln());
+        close(s.t_settled_5deg, (10f64 / 5.0).ln());
+        close(s.t_hip_share_zero, 0.2);
+        close(s.t_first_full_zero, 1.499);
+        assert!((s.shares_t0.hip - 0.2).abs() < 1e-12);
+        assert_eq!(s.saturated_at_t0, [true, false, false, false, false, false]);
+        assert_eq!(s.peak_abs_torque[0], 1.24);
+        assert!((s.final_error_deg[0] - 10.0 * (-3f64).exp()).abs() < 1e-9);
+        assert!((s.max_constraint_norm - 3e-13).abs() < 1e-20);
+        // Energy falls by exactly the (negative) work: zero residual.
+        assert!(s.energy_balance.residual.abs() < 1e-12);
+        // The free foot force crosses zero at t = 1 s: 2000 lifting samples after it.
+        assert_eq!(s.contact.lift_violations, 2000);
+        assert!((s.contact.min_free_normal_force + 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn settling_ignores_an_early_visit() {
+        // Inside the band at t = 0.1 only, then out again until 0.5 s.
+        let mut tr = synthetic();
+        for p in &mut tr.samples {
+            let e = if (p.t - 0.1).abs() < 1e-9 || p.t > 0.5 {
+                0.0
+            } else {
+                0.2
+            };
+            p.q = [e; 6];
+        }
+        let s = Summary::compute(&tr, RunInfo::default());
+        assert!((s.t_within_5deg.expect("reached") - 0.1).abs() < 1e-9);
+        assert!((s.t_settled_5deg.expect("settles") - 0.501).abs() < 1e-9);
+    }
+
+    #[test]
+    fn never_reached_markers_are_none_and_serialise_as_null() {
+        let mut tr = synthetic();
+        for p in &mut tr.samples {
+            p.q = [1.0; 6];
+            p.p_hip = 0.5;
+        }
+        let s = Summary::compute(&tr, RunInfo::default());
+        assert_eq!(s.t_within_5deg, None);
+        assert_eq!(s.t_settled_5deg, None);
+        assert_eq!(s.t_hip_share_zero, None);
+        let json = serde_json::to_string(&s).expect("serialise");
+        assert!(json.contains("\"t_within_5deg\":null"));
+        let back: Summary = serde_json::from_str(&json).expect("parse back");
+        // serde_json's float parsing is not bit-exact without `float_roundtrip`: compare markers.
+        assert_eq!(back.t_within_5deg, None);
+        assert_eq!(back.t_first_full_zero, s.t_first_full_zero);
+        assert_eq!(back.saturated_at_t0, s.saturated_at_t0);
+    }
+}
