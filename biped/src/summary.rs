@@ -90,8 +90,12 @@ pub struct Summary {
     pub final_error_deg: [f64; 6],
     /// Largest |τ_i| over the run [N·m].
     pub peak_abs_torque: [f64; 6],
-    /// Which joints are at ±Tmax at t = 0.
+    /// Joint torques at t = 0 [N·m].
+    pub tau_t0: [f64; 6],
+    /// Which joints are at ±Tmax at t = 0 (|τ| ≥ 99 % of Tmax).
     pub saturated_at_t0: [bool; 6],
+    /// How many joints reach ±Tmax (|τ| ≥ 99 % of Tmax) at some time of the run.
+    pub joints_saturating: usize,
     /// Largest |c(q)| over the output samples [m].
     pub max_constraint_norm: f64,
     /// Energy bookkeeping.
@@ -117,8 +121,10 @@ pub struct RunInfo {
     pub steps: u64,
 }
 
-/// Joints count as saturated when within this fraction of Tmax.
-const SATURATION_TOL: f64 = 1e-6;
+/// Joints count as saturated ("at ±Tmax") when |τ| is within this fraction of Tmax. The
+/// LLC's COG output approaches Tmax continuously, so a strict test would depend on the
+/// last digit; 1 % is what "at the limit" means in a figure.
+pub const SATURATION_TOL: f64 = 0.01;
 
 impl Summary {
     /// Computes the markers and diagnostics of `traj`.
@@ -213,7 +219,9 @@ impl Summary {
             shares_final: shares(&last),
             final_error_deg,
             peak_abs_torque: peak,
+            tau_t0: first.tau,
             saturated_at_t0,
+            joints_saturating: peak.iter().filter(|p| **p >= traj.tmax * (1.0 - SATURATION_TOL)).count(),
             max_constraint_norm: max_c,
             energy_balance,
             contact,
@@ -320,7 +328,7 @@ mod tests {
                 Sample {
                     t,
                     q: [e, -e, e, 0.5 * e, 0.0, 0.0],
-                    tau: [if i == 0 { -1.24 } else { 0.3 }, 0.1, 0.0, 0.0, 0.0, 0.0],
+                    tau: [if i == 0 { -1.24 } else { 0.3 }, if i == 0 { 1.22 } else { 0.1 }, 0.0, 0.0, 0.0, 0.0],
                     p_hip,
                     p_zero,
                     p_ankle: 1.0 - p_hip - p_zero,
@@ -367,6 +375,8 @@ mod tests {
         assert!((s.shares_t0.hip - 0.2).abs() < 1e-12);
         assert_eq!(s.saturated_at_t0, [true, false, false, false, false, false]);
         assert_eq!(s.peak_abs_torque[0], 1.24);
+        // 1.22 is 98.4 % of Tmax: not at the limit.
+        assert_eq!(s.joints_saturating, 1);
         assert!((s.final_error_deg[0] - 10.0 * (-3f64).exp()).abs() < 1e-9);
         assert!((s.max_constraint_norm - 3e-13).abs() < 1e-20);
         // Energy falls by exactly the (negative) work: zero residual.

@@ -75,6 +75,8 @@ pub struct Sample {
     pub energy: f64,
     /// Actuator work done since t = 0, ∫ τ·q̇ dt [J].
     pub actuator_work: f64,
+    /// Actuator energy since t = 0, ∫ Σ|τᵢ·q̇ᵢ| dt [J] (what the motors deliver or absorb).
+    pub actuator_abs_work: f64,
     /// Work of the external disturbances since t = 0 [J].
     pub external_work: f64,
     /// Vertical ground force on the free foot [N] (must stay ≥ 0).

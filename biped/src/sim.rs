@@ -1,0 +1,399 @@
+//! The closed loop: the constrained model driven by the two-level fuzzy controller, from a
+//! scenario to a recorded [`Trajectory`] and its [`Summary`].
+//!
+//! By default the controller is evaluated inside the dynamics right-hand side (at every
+//! RK4 stage, as a Simulink fuzzy block in a continuous model would be). With
+//! `[controller] period = T` it runs as a zero-order hold: the torques are computed from
+//! the state at t = kT and held for T.
+//!
+//! Actuator work ∫τ·q̇ dt is integrated alongside the state with the same RK4 weights
+//! (exact bookkeeping for the energy balance); with Dormand–Prince it is the trapezoid rule
+//! over the output samples.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::controller::{self, Controller, HlcPoint};
+use crate::dynamics::{constrained_dynamics, energy, external_generalized_force, ground_reaction, Data};
+use crate::error::{Error, Result};
+use crate::integrate::{external_load, project_state, Integrator, Method, State};
+use crate::kinematics::{self, support_area};
+use crate::model::{Model, NQ};
+use crate::scenario::Scenario;
+use crate::summary::{Projection, RunInfo, Summary};
+use crate::trajectory::{Geometry, Sample, Trajectory};
+
+/// The `[simulation]` section of a scenario.
+///
+/// ```toml
+/// [simulation]
+/// duration = 5.0          # s
+/// output_interval = 0.001 # s, one trajectory row per interval
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationParams {
+    /// Simulated time, s. Default 5.
+    pub duration: f64,
+    /// Output (recording) interval, s. Default 1 ms.
+    pub output_interval: f64,
+}
+
+impl Default for SimulationParams {
+    fn default() -> Self {
+        SimulationParams {
+            duration: 5.0,
+            output_interval: 1e-3,
+        }
+    }
+}
+
+/// Per-run options that override the scenario (command-line flags).
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Output interval, s (`--every`).
+    pub every: Option<f64>,
+    /// Duration, s.
+    pub duration: Option<f64>,
+    /// Called with the fraction of simulated time done, after every output sample.
+    pub progress: Option<&'a (dyn Fn(f64) + Sync)>,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The recorded trajectory.
+    pub trajectory: Trajectory,
+    /// Its markers and diagnostics.
+    pub summary: Summary,
+}
+
+fn invalid(key: &str, reason: String) -> Error {
+    Error::InvalidParameter {
+        key: key.to_string(),
+        reason,
+    }
+}
+
+fn point_y(model: &Model, q: &[f64; NQ], which: HlcPoint) -> f64 {
+    match which {
+        HlcPoint::G => kinematics::g_position(model, q)[1],
+        HlcPoint::Cog => kinematics::cog(model, q)[1],
+    }
+}
+
+fn dot(a: &[f64; NQ], b: &[f64; NQ]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Everything a simulation needs, loaded and checked once (controllers built, initial
+/// state projected and checked against the support area). Running it does not touch files.
+pub struct Prepared {
+    name: String,
+    model: Model,
+    controller: Controller,
+    state: State,
+    projection: Projection,
+    scenario: Scenario,
+    duration: f64,
+    interval: f64,
+}
+
+impl std::fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Prepared").field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+impl Prepared {
+    /// Loads the controllers of `scenario`, projects its initial state onto the constraint
+    /// and checks that the initial centre of gravity (and G) lie over the support area.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (naming the key), [`Error::Controller`], [`Error::Fuzzy`],
+    /// projection errors.
+    pub fn new(scenario: &Scenario, name: &str, opts: &RunOptions<'_>) -> Result<Prepared> {
+        let model = scenario.model()?;
+        let duration = opts.duration.unwrap_or(scenario.simulation.duration);
+        let interval = opts.every.unwrap_or(scenario.simulation.output_interval);
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(invalid("simulation.duration", format!("must be > 0, got {duration}")));
+        }
+        if !(interval > 0.0 && interval.is_finite() && interval <= duration) {
+            return Err(invalid(
+                "simulation.output_interval",
+                format!("must be > 0 and ≤ the duration ({duration} s), got {interval}"),
+            ));
+        }
+        if let Some(p) = scenario.controller.period {
+            if !(p > 0.0 && p.is_finite()) {
+                return Err(invalid("controller.period", format!("must be > 0, got {p}")));
+            }
+        }
+        let mut state = scenario.initial.state();
+        let q0 = state.q;
+        if scenario.initial.project {
+            project_state(&model, &mut state)?;
+        }
+        let area = support_area(&model);
+        for (label, y) in [
+            ("centre of gravity", kinematics::cog(&model, &state.q)[1]),
+            ("trunk point G", kinematics::g_position(&model, &state.q)[1]),
+        ] {
+            if y < area.y_min || y > area.y_max {
+                return Err(invalid(
+                    "initial.q_deg",
+                    format!(
+                        "the initial {label} is at y = {y:.4} m, outside the support area \
+                         [{:.4}, {:.4}] m: the paper's controller cannot recover without a step",
+                        area.y_min, area.y_max
+                    ),
+                ));
+            }
+        }
+        let q_des = model.desired_posture();
+        let controller = controller::load(
+            &scenario.controller,
+            &|p: &Path| scenario.resolve(p),
+            model.params.tmax,
+            q_des,
+            [area.y_min, area.y_max],
+        )?;
+        let corr: f64 = state.q.iter().zip(&q0).map(|(a, b)| (a - b).to_degrees().powi(2)).sum::<f64>().sqrt();
+        Ok(Prepared {
+            name: name.to_string(),
+            projection: Projection {
+                q0_deg: q0.map(f64::to_degrees),
+                q_start_deg: state.q.map(f64::to_degrees),
+                correction_deg: corr,
+            },
+            model,
+            controller,
+            state,
+            scenario: scenario.clone(),
+            duration,
+            interval,
+        })
+    }
+
+    /// Runs the closed loop and records a sample per output interval.
+    ///
+    /// # Errors
+    /// Dynamics or integrator errors (singular postures, divergence), controller
+    /// evaluation errors.
+    pub fn run(mut self, opts: &RunOptions<'_>) -> Result<Run> {
+        let wall = Instant::now();
+        let model = &self.model;
+        let sc = &self.scenario;
+        let method = sc.integrator.method();
+        let mut integ = Integrator::new(model, method);
+        integ.projection = sc.integrator.projection;
+        integ.ws.disturbances = sc.disturbances.clone();
+        let disturbances = sc.disturbances.clone();
+        let stabilisation = integ.ws.stabilisation;
+        let hlc_point = sc.controller.hlc_point;
+        let period = sc.controller.period;
+        let rk4_dt = match method {
+            Method::Rk4 { dt } => Some(dt),
+            Method::DormandPrince(_) => None,
+        };
+        let area = support_area(model);
+        let geometry = Geometry {
+            a1: model.params.a1,
+            a2: model.params.a2,
+            a_g: model.params.a_g,
+            l: model.params.l,
+            support: [area.y_min, area.y_max],
+            support_foot: area.support_foot,
+        };
+        let q_des = model.desired_posture();
+        let n_out = (self.duration / self.interval - 1e-9).ceil() as usize;
+        let mut samples = Vec::with_capacity(n_out + 1);
+        let mut data = Data::new(model);
+        let mut t = 0.0;
+        let mut state = self.state;
+        let mut work = 0.0; // actuator work since t = 0, J
+        let mut ext_work = 0.0;
+        let mut abs_work = 0.0;
+        let mut held = [0.0; NQ];
+        let mut next_control = 0.0;
+
+        // The error the torque closure may hit (it cannot return one).
+        let mut failure: Option<Error> = None;
+        let ctrl = &mut self.controller;
+
+        let record = |t: f64,
+                      st: &State,
+                      ctrl: &mut Controller,
+                      held: &[f64; NQ],
+                      data: &mut Data,
+                      work: [f64; 3]|
+         -> Result<Sample> {
+            let mut tau = [0.0; NQ];
+            if period.is_some() {
+                tau = *held;
+            } else {
+                ctrl.evaluate(point_y(model, &st.q, hlc_point), &st.q, &st.qd, &mut tau)?;
+            }
+            let (f, m) = external_load(&disturbances, t);
+            let gen = external_generalized_force(model, &st.q, f, m);
+            let total: [f64; NQ] = std::array::from_fn(|i| tau[i] + gen[i]);
+            constrained_dynamics(model, data, &st.q, &st.qd, &total, stabilisation)?;
+            let gr = ground_reaction(model, data, &st.q, &st.qd, tau[0], f);
+            let c = kinematics::constraint(model, &st.q);
+            let last = ctrl.last;
+            Ok(Sample {
+                t,
+                q: st.q,
+                qd: st.qd,
+                tau,
+                k: last.k,
+                p_zero: last.shares[0],
+                p_ankle: last.shares[1],
+                p_hip: last.shares[2],
+                g_y: kinematics::g_position(model, &st.q)[1],
+                cog_y: kinematics::cog(model, &st.q)[1],
+                lambda: data.lambda,
+                c_norm: c[0].hypot(c[1]),
+                energy: energy(model, &st.q, &st.qd).total(),
+                actuator_work: work[0],
+                external_work: work[1],
+                actuator_abs_work: work[2],
+                free_normal_force: gr.free_foot_force[0],
+                support_normal_force: gr.support_foot_force[0],
+                cop_y: gr.support_cop.unwrap_or(f64::NAN),
+            })
+        };
+
+        if period.is_some() {
+            ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut held)?;
+            next_control = period.unwrap_or(0.0);
+        }
+        samples.push(record(t, &state, ctrl, &held, &mut data, [work, ext_work, abs_work])?);
+        let power = |t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ]| {
+            let (f, m) = external_load(&disturbances, t);
+            let abs: f64 = tau.iter().zip(qd).map(|(a, b)| (a * b).abs()).sum();
+            (dot(tau, qd), dot(&external_generalized_force(model, q, f, m), qd), abs)
+        };
+        for k in 1..=n_out {
+            let t_out = (k as f64 * self.interval).min(self.duration);
+            while t < t_out - 1e-12 {
+                let target = match period {
+                    Some(_) if next_control < t_out - 1e-12 => next_control,
+                    _ => t_out,
+                };
+                let t_seg = t;
+                let st0 = state;
+                match rk4_dt {
+                    Some(dt) => {
+                        // One integrator step per advance call, so the RK4 stages of each
+                        // step are known and the work integral gets the weights h/6·(1, 2, 2, 1).
+                        let span = target - t;
+                        let n = ((span / dt) - 1e-9).ceil().max(1.0) as usize;
+                        let h = span / n as f64;
+                        for i in 1..=n {
+                            let te = if i == n { target } else { t_seg + i as f64 * h };
+                            let mut stage = 0usize;
+                            let mut acc = (0.0, 0.0, 0.0);
+                            let mut torque = |tt: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
+                                if failure.is_some() {
+                                    *tau = [0.0; NQ];
+                                    return;
+                                }
+                                if period.is_some() {
+                                    *tau = held;
+                                } else if let Err(e) = ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau) {
+                                    failure = Some(e);
+                                    *tau = [0.0; NQ];
+                                    return;
+                                }
+                                let w = [1.0, 2.0, 2.0, 1.0][stage % 4] * h / 6.0;
+                                let (pa, pe, pabs) = power(tt, q, qd, tau);
+                                acc.0 += w * pa;
+                                acc.1 += w * pe;
+                                acc.2 += w * pabs;
+                                stage += 1;
+                            };
+                            integ.advance(model, &mut t, &mut state, te, &mut torque)?;
+                            work += acc.0;
+                            ext_work += acc.1;
+                            abs_work += acc.2;
+                            if failure.is_some() {
+                                break;
+                            }
+                        }
+                    }
+                    None => {
+                        let mut torque = |_t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
+                            if failure.is_some() {
+                                *tau = [0.0; NQ];
+                            } else if period.is_some() {
+                                *tau = held;
+                            } else if let Err(e) = ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau) {
+                                failure = Some(e);
+                                *tau = [0.0; NQ];
+                            }
+                        };
+                        integ.advance(model, &mut t, &mut state, target, &mut torque)?;
+                        if failure.is_none() {
+                            // Trapezoid between the segment's end points.
+                            let mut tau0 = held;
+                            let mut tau1 = held;
+                            if period.is_none() {
+                                ctrl.evaluate(point_y(model, &st0.q, hlc_point), &st0.q, &st0.qd, &mut tau0)?;
+                                ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut tau1)?;
+                            }
+                            let (a0, e0, b0) = power(t_seg, &st0.q, &st0.qd, &tau0);
+                            let (a1, e1, b1) = power(t, &state.q, &state.qd, &tau1);
+                            let h = 0.5 * (t - t_seg);
+                            work += h * (a0 + a1);
+                            ext_work += h * (e0 + e1);
+                            abs_work += h * (b0 + b1);
+                        }
+                    }
+                }
+                if let Some(e) = failure.take() {
+                    return Err(e);
+                }
+                if let Some(p) = period {
+                    if (t - next_control).abs() < 1e-12 {
+                        ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut held)?;
+                        next_control += p;
+                    }
+                }
+            }
+            samples.push(record(t, &state, ctrl, &held, &mut data, [work, ext_work, abs_work])?);
+            if let Some(p) = opts.progress {
+                p(t / self.duration);
+            }
+        }
+        let trajectory = Trajectory {
+            name: self.name.clone(),
+            geometry,
+            q_des,
+            tmax: ctrl.tmax,
+            samples,
+        };
+        let summary = Summary::compute(
+            &trajectory,
+            RunInfo {
+                projection: self.projection.clone(),
+                wall_time_s: wall.elapsed().as_secs_f64(),
+                steps: integ.stats.steps,
+            },
+        );
+        Ok(Run { trajectory, summary })
+    }
+}
+
+/// Loads, prepares and runs a scenario file.
+///
+/// # Errors
+/// Those of [`Scenario::load`], [`Prepared::new`] and [`Prepared::run`].
+pub fn run_file(path: &Path, opts: &RunOptions<'_>) -> Result<Run> {
+    let scenario = Scenario::load(path)?;
+    let name = path.file_stem().map_or_else(|| "scenario".to_string(), |s| s.to_string_lossy().into_owned());
+    Prepared::new(&scenario, &name, opts)?.run(opts)
+}
