@@ -1,1 +1,181 @@
-//! fcl-parser crate (work in progress).
+//! FCL (IEC 61131-7 Fuzzy Control Language) for the [`fuzzy`] engine: a parser with precise
+//! diagnostics, the jFuzzyLogic and fuzzylite dialects, lints, a canonical writer and the
+//! `fcl` command.
+//!
+//! ```
+//! let src = "FUNCTION_BLOCK t
+//! VAR_INPUT x : REAL; END_VAR
+//! VAR_OUTPUT y : REAL; END_VAR
+//! FUZZIFY x TERM lo := (0, 1) (10, 0); TERM hi := (0, 0) (10, 1); END_FUZZIFY
+//! DEFUZZIFY y TERM a := 0; TERM b := 100; METHOD : COGS; DEFAULT := 0; END_DEFUZZIFY
+//! RULEBLOCK r AND : MIN; ACCU : MAX;
+//!   RULE 1 : IF x IS lo THEN y IS a;
+//!   RULE 2 : IF x IS hi THEN y IS b;
+//! END_RULEBLOCK
+//! END_FUNCTION_BLOCK";
+//! let def = fcl_parser::parse(src)?;
+//! let engine = fuzzy::Engine::new(def.clone())?;
+//! let mut ev = engine.evaluator();
+//! let mut out = [0.0];
+//! ev.evaluate(&[2.5], &mut out)?;
+//! assert!((out[0] - 25.0).abs() < 1e-9);
+//! // the writer gives canonical FCL that reads back to the same definition
+//! assert_eq!(fcl_parser::parse(&fcl_parser::write(&def))?, def);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Fuzzing: `cd fcl-parser/fuzz && cargo fuzz run -s none parse` (stable toolchain, no
+//! sanitizer) drives [`load_bytes`] with arbitrary bytes.
+
+pub mod ast;
+pub mod diagnostic;
+pub mod error;
+pub mod lex;
+pub mod lint;
+pub mod lower;
+pub mod parse;
+pub mod span;
+pub mod write;
+
+pub use diagnostic::{Diagnostic, Severity, Style};
+pub use error::Error;
+pub use lower::LoweredBlock;
+pub use span::Span;
+pub use write::write;
+
+use fuzzy::EngineDef;
+
+/// Which FCL variant to accept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Dialect {
+    /// IEC 61131-7 (CD1) with the errata variants of the spec (§3) only.
+    Strict,
+    /// Everything: the standard, its errata variants, jFuzzyLogic and fuzzylite extensions.
+    #[default]
+    Tolerant,
+    /// Tolerant, but AND and OR have equal priority and group left to right, and a
+    /// rule block's last AND/OR declaration sets both, as in jFuzzyLogic.
+    JFuzzyLogic,
+    /// Tolerant (fuzzylite's files are a subset of what the tolerant dialect reads).
+    Fuzzylite,
+}
+
+/// How to read a file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Which dialect.
+    pub dialect: Dialect,
+    /// Run the lints (warnings about unused terms, uncovered ranges, rules that never fire…).
+    pub lints: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            dialect: Dialect::Tolerant,
+            lints: true,
+        }
+    }
+}
+
+/// A successfully read file: its function blocks and the warnings.
+#[derive(Debug, Clone)]
+pub struct Document {
+    /// The function blocks in file order.
+    pub blocks: Vec<LoweredBlock>,
+    /// Warnings (lints, case spellings, defaults assumed).
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Document {
+    /// The function block called `name` (case-insensitive), or the first one for `None`.
+    ///
+    /// # Errors
+    /// [`Error::NoSuchBlock`] when no block has that name.
+    pub fn block(&self, name: Option<&str>) -> Result<&EngineDef, Error> {
+        let found = match name {
+            None => self.blocks.first(),
+            Some(n) => self.blocks.iter().find(|b| b.def.name.eq_ignore_ascii_case(n)),
+        };
+        found.map(|b| &b.def).ok_or_else(|| Error::NoSuchBlock {
+            name: name.unwrap_or("").to_string(),
+            available: self.blocks.iter().map(|b| b.def.name.clone()).collect(),
+        })
+    }
+}
+
+/// Maximum source size (offsets are `u32`).
+const MAX_LEN: usize = u32::MAX as usize - 1;
+
+/// Lexes and parses `src` into a syntax tree, without name resolution.
+///
+/// # Errors
+/// The lexical errors, or the first syntax error.
+pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File, Vec<Diagnostic>> {
+    if src.len() > MAX_LEN {
+        return Err(vec![Diagnostic::error(Span::new(0, 0), "file larger than 4 GiB")]);
+    }
+    let toks = lex::lex(src, dialect)?;
+    parse::parse_tokens(&toks, src, dialect).map_err(|d| vec![d])
+}
+
+/// Reads FCL text: parse, lower to engine definitions, validate with the engine, lint.
+///
+/// # Errors
+/// [`Error::Invalid`] with every error found (syntax errors stop at the first; semantic
+/// errors are all reported).
+pub fn load_str(src: &str, opts: &Options) -> Result<Document, Error> {
+    let file = parse_ast(src, opts.dialect).map_err(|diagnostics| Error::Invalid { diagnostics })?;
+    let mut diags = Vec::new();
+    let blocks = lower::lower_file(&file, opts.dialect, &mut diags);
+    if diags.iter().any(Diagnostic::is_error) {
+        // errors first, each group in source order
+        diags.sort_by_key(|d| (!d.is_error(), d.span.start));
+        return Err(Error::Invalid { diagnostics: diags });
+    }
+    if opts.lints {
+        for b in &blocks {
+            lint::lint(b, &file, &mut diags);
+        }
+    }
+    diags.sort_by_key(|d| d.span.start);
+    Ok(Document {
+        blocks,
+        warnings: diags,
+    })
+}
+
+/// Reads FCL from bytes: invalid UTF-8 is an error pointing at the first bad byte.
+///
+/// # Errors
+/// As [`load_str`], plus invalid UTF-8.
+pub fn load_bytes(bytes: &[u8], opts: &Options) -> Result<Document, Error> {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => load_str(s, opts),
+        Err(e) => {
+            let at = e.valid_up_to();
+            Err(Error::Invalid {
+                diagnostics: vec![Diagnostic::error(
+                    Span::new(at, at + e.error_len().unwrap_or(1)),
+                    "invalid UTF-8",
+                )
+                .with_label("FCL files are ASCII text")],
+            })
+        }
+    }
+}
+
+/// Reads the first function block of FCL text with the default (tolerant) options.
+///
+/// # Errors
+/// As [`load_str`].
+pub fn parse(src: &str) -> Result<EngineDef, Error> {
+    let doc = load_str(
+        src,
+        &Options {
+            lints: false,
+            ..Options::default()
+        },
+    )?;
+    doc.block(None).cloned()
+}

@@ -1,0 +1,375 @@
+//! The lexer: FCL text to tokens with byte spans.
+//!
+//! Numbers are lexed by hand (61131-3 B.1.2): a real needs digits on both sides of the point,
+//! so `(-1..1)` is `(`, `-`, `1`, `..`, `1`, `)`, and `inf`/`NaN` are identifiers here (the
+//! parser accepts them as numbers where the fuzzylite dialect writes them). Signs are separate
+//! tokens. Comments: `(* *)` (not nested), `/* */`, `//`, and in the tolerant dialects `#` and
+//! lines starting with `%` (fuzzylite).
+
+use crate::diagnostic::Diagnostic;
+use crate::span::Span;
+use crate::Dialect;
+
+/// The kind of a token.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TokenKind {
+    /// An identifier or keyword (keywords are recognised by the parser, case-insensitively).
+    Ident,
+    /// An unsigned numeric literal; `integer` is true when it had no point or exponent.
+    Number {
+        /// The value.
+        value: f64,
+        /// Whether the literal was written as an integer.
+        integer: bool,
+    },
+    /// `:=`
+    Assign,
+    /// `:`
+    Colon,
+    /// `;`
+    Semi,
+    /// `,`
+    Comma,
+    /// `(`
+    LParen,
+    /// `)`
+    RParen,
+    /// `..`
+    DotDot,
+    /// `|`
+    Pipe,
+    /// `=`
+    Eq,
+    /// `+`
+    Plus,
+    /// `-`
+    Minus,
+    /// `*`
+    Star,
+    /// `/`
+    Slash,
+    /// `^`
+    Caret,
+    /// End of input (always the last token; its span is empty).
+    Eof,
+}
+
+/// One token: its kind and where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Token {
+    /// What it is.
+    pub kind: TokenKind,
+    /// Where it is.
+    pub span: Span,
+}
+
+/// At most this many lexical errors are reported before the lexer gives up.
+const MAX_ERRORS: usize = 20;
+
+/// Splits `src` into tokens. On lexical errors returns every error found (up to a limit).
+///
+/// # Errors
+/// Unterminated comments, characters outside ASCII or not part of FCL, malformed numbers.
+pub fn lex(src: &str, dialect: Dialect) -> Result<Vec<Token>, Vec<Diagnostic>> {
+    let b = src.as_bytes();
+    let mut toks = Vec::with_capacity(b.len() / 4 + 1);
+    let mut errs = Vec::new();
+    let hash_comments = dialect != Dialect::Strict;
+    let mut i = 0;
+    let mut line_start = true;
+    while i < b.len() && errs.len() < MAX_ERRORS {
+        let c = b[i];
+        let start = i;
+        match c {
+            b'\n' => {
+                i += 1;
+                line_start = true;
+                continue;
+            }
+            b' ' | b'\t' | b'\r' | 0x0c => {
+                i += 1;
+                continue;
+            }
+            _ => {}
+        }
+        let at_line_start = line_start;
+        line_start = false;
+        let kind = match c {
+            b'(' if b.get(i + 1) == Some(&b'*') => {
+                match find(b, i + 2, b"*)") {
+                    Some(e) => i = e + 2,
+                    None => {
+                        errs.push(
+                            Diagnostic::error(Span::new(i, i + 2), "unterminated comment")
+                                .with_label("this `(*` has no closing `*)`"),
+                        );
+                        i = b.len();
+                    }
+                }
+                line_start = false;
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                match find(b, i + 2, b"*/") {
+                    Some(e) => i = e + 2,
+                    None => {
+                        errs.push(
+                            Diagnostic::error(Span::new(i, i + 2), "unterminated comment")
+                                .with_label("this `/*` has no closing `*/`"),
+                        );
+                        i = b.len();
+                    }
+                }
+                continue;
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                i = skip_line(b, i);
+                continue;
+            }
+            b'#' if hash_comments => {
+                i = skip_line(b, i);
+                continue;
+            }
+            b'%' if hash_comments && at_line_start => {
+                i = skip_line(b, i);
+                continue;
+            }
+            b'a'..=b'z' | b'A'..=b'Z' | b'_' => {
+                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                    i += 1;
+                }
+                TokenKind::Ident
+            }
+            b'0'..=b'9' => match number(b, &mut i) {
+                Ok(k) => k,
+                Err(d) => {
+                    errs.push(d);
+                    continue;
+                }
+            },
+            b':' if b.get(i + 1) == Some(&b'=') => {
+                i += 2;
+                TokenKind::Assign
+            }
+            b'.' if b.get(i + 1) == Some(&b'.') => {
+                i += 2;
+                TokenKind::DotDot
+            }
+            b'.' => {
+                i += 1;
+                let msg = if b.get(i).is_some_and(u8::is_ascii_digit) {
+                    "a real literal needs a digit before the decimal point (write `0.5`, not `.5`)"
+                } else {
+                    "unexpected `.`"
+                };
+                errs.push(Diagnostic::error(Span::new(start, i), msg));
+                continue;
+            }
+            _ => {
+                let k = match c {
+                    b':' => TokenKind::Colon,
+                    b';' => TokenKind::Semi,
+                    b',' => TokenKind::Comma,
+                    b'(' => TokenKind::LParen,
+                    b')' => TokenKind::RParen,
+                    b'|' => TokenKind::Pipe,
+                    b'=' => TokenKind::Eq,
+                    b'+' => TokenKind::Plus,
+                    b'-' => TokenKind::Minus,
+                    b'*' => TokenKind::Star,
+                    b'/' => TokenKind::Slash,
+                    b'^' => TokenKind::Caret,
+                    _ => {
+                        let ch = src[i..].chars().next().unwrap_or('\u{fffd}');
+                        let end = i + ch.len_utf8();
+                        let msg = if ch.is_ascii() {
+                            if ch.is_ascii_control() {
+                                format!("unexpected control character U+{:04X}", ch as u32)
+                            } else {
+                                format!("unexpected character `{ch}`")
+                            }
+                        } else {
+                            format!(
+                                "non-ASCII character `{ch}` (U+{:04X}) outside a comment",
+                                ch as u32
+                            )
+                        };
+                        errs.push(Diagnostic::error(Span::new(i, end), msg));
+                        i = end;
+                        continue;
+                    }
+                };
+                i += 1;
+                k
+            }
+        };
+        toks.push(Token {
+            kind,
+            span: Span::new(start, i),
+        });
+    }
+    if !errs.is_empty() {
+        return Err(errs);
+    }
+    toks.push(Token {
+        kind: TokenKind::Eof,
+        span: Span::new(b.len(), b.len()),
+    });
+    Ok(toks)
+}
+
+fn find(b: &[u8], from: usize, pat: &[u8; 2]) -> Option<usize> {
+    let mut j = from;
+    while j + 1 < b.len() {
+        if b[j] == pat[0] && b[j + 1] == pat[1] {
+            return Some(j);
+        }
+        j += 1;
+    }
+    None
+}
+
+fn skip_line(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i] != b'\n' {
+        i += 1;
+    }
+    i
+}
+
+fn digits(b: &[u8], i: &mut usize, out: &mut String) -> bool {
+    let start = *i;
+    while *i < b.len() {
+        let c = b[*i];
+        if c.is_ascii_digit() {
+            out.push(c as char);
+        } else if c == b'_' && *i > start && b.get(*i + 1).is_some_and(u8::is_ascii_digit) {
+            // 61131-3 digit separator; only between digits
+        } else {
+            break;
+        }
+        *i += 1;
+    }
+    *i > start
+}
+
+fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
+    let start = *i;
+    let mut text = String::new();
+    digits(b, i, &mut text);
+    let mut integer = true;
+    if b.get(*i) == Some(&b'#') {
+        *i += 1;
+        while *i < b.len() && (b[*i].is_ascii_alphanumeric() || b[*i] == b'_') {
+            *i += 1;
+        }
+        return Err(Diagnostic::error(
+            Span::new(start, *i),
+            "based or typed literals (`16#FF`) are not supported in FCL",
+        ));
+    }
+    if b.get(*i) == Some(&b'.') && b.get(*i + 1) != Some(&b'.') {
+        if b.get(*i + 1).is_some_and(u8::is_ascii_digit) {
+            *i += 1;
+            text.push('.');
+            digits(b, i, &mut text);
+            integer = false;
+        } else {
+            *i += 1;
+            return Err(Diagnostic::error(
+                Span::new(start, *i),
+                "a real literal needs a digit after the decimal point (write `5.0`, not `5.`)",
+            ));
+        }
+    }
+    if matches!(b.get(*i), Some(b'e' | b'E')) {
+        let mut j = *i + 1;
+        let mut exp = String::from("e");
+        if let Some(&s @ (b'+' | b'-')) = b.get(j) {
+            exp.push(s as char);
+            j += 1;
+        }
+        if digits(b, &mut j, &mut exp) {
+            *i = j;
+            text.push_str(&exp);
+            integer = false;
+        } else {
+            *i = j;
+            return Err(Diagnostic::error(
+                Span::new(start, *i),
+                "malformed exponent in numeric literal",
+            ));
+        }
+    }
+    match text.parse::<f64>() {
+        Ok(value) if value.is_finite() => Ok(TokenKind::Number { value, integer }),
+        _ => Err(Diagnostic::error(
+            Span::new(start, *i),
+            "numeric literal out of range",
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(s: &str) -> Vec<TokenKind> {
+        lex(s, Dialect::Tolerant)
+            .expect("lexes")
+            .into_iter()
+            .map(|t| t.kind)
+            .collect()
+    }
+
+    #[test]
+    fn range_with_integers_is_not_reals() {
+        use TokenKind::*;
+        let k = kinds("(-1..1)");
+        assert_eq!(
+            k,
+            vec![
+                LParen,
+                Minus,
+                Number {
+                    value: 1.0,
+                    integer: true
+                },
+                DotDot,
+                Number {
+                    value: 1.0,
+                    integer: true
+                },
+                RParen,
+                Eof
+            ]
+        );
+    }
+
+    #[test]
+    fn reals_exponents_and_separators() {
+        let k = kinds("1.5E1 2e-2 1_000 0.25");
+        let v: Vec<f64> = k
+            .iter()
+            .filter_map(|k| match k {
+                TokenKind::Number { value, .. } => Some(*value),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(v, vec![15.0, 0.02, 1000.0, 0.25]);
+    }
+
+    #[test]
+    fn comments_of_every_style_are_skipped() {
+        let k = kinds("a (* (* b *) c // d\n e /* f */ g # h\n% i\n j");
+        // a, c, e, g, j and Eof: `(*` inside a comment is text, `%` only at a line start
+        assert_eq!(k.len(), 6);
+    }
+
+    #[test]
+    fn bad_numbers_and_bytes_are_errors() {
+        for s in ["5.", ".5", "16#FF", "1e", "a\u{0}b", "é", "(* open", "/* open", "1e999"] {
+            assert!(lex(s, Dialect::Tolerant).is_err(), "{s:?}");
+        }
+        assert!(lex("# x", Dialect::Strict).is_err());
+    }
+}

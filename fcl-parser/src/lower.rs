@@ -1,0 +1,1248 @@
+//! Lowering: syntax tree to [`fuzzy::EngineDef`], with case-insensitive name resolution and
+//! every semantic error of a file reported with its span (not just the first).
+
+use std::collections::HashMap;
+
+use fuzzy::{
+    Conclusion, Defuzzifier, EngineDef, Expr, Hedge, InputVariable, OutputVariable, Param,
+    Rule, RuleBlock, SNorm, Shape, TNorm, TermDef,
+};
+
+use crate::ast::*;
+use crate::diagnostic::Diagnostic;
+use crate::span::Span;
+use crate::Dialect;
+
+/// One lowered function block.
+#[derive(Debug, Clone)]
+pub struct LoweredBlock {
+    /// The engine definition.
+    pub def: EngineDef,
+    /// The `FUNCTION_BLOCK` keyword.
+    pub span: Span,
+    /// Where each input/output/term/rule was declared, for later diagnostics (lints).
+    pub spans: SpanMap,
+}
+
+/// Source locations of the parts of a lowered engine.
+#[derive(Debug, Clone, Default)]
+pub struct SpanMap {
+    /// Variable name → declaration.
+    pub vars: HashMap<String, Span>,
+    /// (variable, term) → term declaration.
+    pub terms: HashMap<(String, String), Span>,
+    /// (block index, rule index) → rule.
+    pub rules: HashMap<(usize, usize), Span>,
+    /// Block index → RULEBLOCK keyword.
+    pub blocks: HashMap<usize, Span>,
+}
+
+#[derive(Debug, Clone)]
+enum SymKind {
+    Input(usize),
+    Output(usize),
+    /// A local with a constant initial value (inlined where used as a parameter).
+    Const(f64),
+}
+
+#[derive(Debug, Clone)]
+struct Sym {
+    kind: SymKind,
+    name: String,
+    span: Span,
+}
+
+struct Cx<'a> {
+    diags: &'a mut Vec<Diagnostic>,
+    syms: HashMap<String, Sym>,
+    /// lowercase name → spellings already warned about
+    spellings: HashMap<String, Vec<String>>,
+    dialect: Dialect,
+    /// variable name → its terms, filled before the rules are lowered
+    terms: HashMap<String, Vec<TermDef>>,
+    /// (variable, lowercase term) whose declaration had errors: no follow-up errors for them
+    broken: std::collections::HashSet<(String, String)>,
+}
+
+impl Cx<'_> {
+    fn find_term(&self, var: &str, t: &Ident) -> Option<String> {
+        self.terms.get(var).and_then(|ts| term_of(ts.iter(), t))
+    }
+    fn first_term(&self, var: &str) -> Option<String> {
+        self.terms.get(var).and_then(|ts| ts.first().map(|d| d.name.clone()))
+    }
+    fn term_list(&self, var: &str) -> String {
+        self.terms.get(var).map_or("none".to_string(), |ts| list(ts.iter().map(|d| d.name.as_str())))
+    }
+}
+
+impl Cx<'_> {
+    fn err(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    fn lookup(&mut self, id: &Ident) -> Option<Sym> {
+        let sym = self.syms.get(&id.name.to_ascii_lowercase())?.clone();
+        self.check_spelling(id, &sym.name, sym.span);
+        Some(sym)
+    }
+
+    fn check_spelling(&mut self, id: &Ident, declared: &str, decl: Span) {
+        if id.name != declared {
+            let seen = self.spellings.entry(declared.to_ascii_lowercase()).or_default();
+            if !seen.contains(&id.name) {
+                seen.push(id.name.clone());
+                self.diags.push(
+                    Diagnostic::warning(
+                        id.span,
+                        format!("`{}` is spelled `{declared}` where it is declared", id.name),
+                    )
+                    .with_label("identifiers are case-insensitive, but one spelling reads better")
+                    .with_note_at(decl, format!("`{declared}` is declared here")),
+                );
+            }
+        }
+    }
+
+    fn names_of(&self, pred: impl Fn(&SymKind) -> bool) -> String {
+        let mut v: Vec<(&Span, &str)> = self
+            .syms
+            .values()
+            .filter(|s| pred(&s.kind))
+            .map(|s| (&s.span, s.name.as_str()))
+            .collect();
+        v.sort();
+        list(v.into_iter().map(|(_, n)| n))
+    }
+}
+
+fn list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let v: Vec<String> = names.map(|n| format!("`{n}`")).collect();
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(", ")
+    }
+}
+
+/// Lowers every function block of `file`; diagnostics (errors and warnings) go to `diags`.
+pub fn lower_file(file: &File, dialect: Dialect, diags: &mut Vec<Diagnostic>) -> Vec<LoweredBlock> {
+    let mut out = Vec::new();
+    let mut seen: HashMap<String, Span> = HashMap::new();
+    for fb in &file.blocks {
+        if let Some(n) = &fb.name {
+            if let Some(prev) = seen.insert(n.name.to_ascii_lowercase(), n.span) {
+                diags.push(
+                    Diagnostic::error(n.span, format!("duplicate FUNCTION_BLOCK `{}`", n.name))
+                        .with_note_at(prev, "first defined here"),
+                );
+            }
+        }
+        if let Some(b) = lower_block(fb, dialect, diags) {
+            out.push(b);
+        }
+    }
+    out
+}
+
+fn type_ok(ty: &str) -> bool {
+    [
+        "REAL", "LREAL", "INT", "DINT", "SINT", "LINT", "UINT", "UDINT", "USINT", "ULINT",
+    ]
+    .iter()
+    .any(|t| t.eq_ignore_ascii_case(ty))
+}
+
+fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>) -> Option<LoweredBlock> {
+    let first_error = diags.iter().filter(|d| d.is_error()).count();
+    let mut cx = Cx {
+        diags,
+        syms: HashMap::new(),
+        spellings: HashMap::new(),
+        dialect,
+        terms: HashMap::new(),
+        broken: Default::default(),
+    };
+    let mut spans = SpanMap::default();
+    let mut inputs: Vec<InputVariable> = Vec::new();
+    let mut outputs: Vec<OutputVariable> = Vec::new();
+    let mut input_ranges: Vec<Option<RangeDecl>> = Vec::new();
+    let mut output_ranges: Vec<Option<RangeDecl>> = Vec::new();
+    let mut late_inputs: Vec<(Ident, Span)> = Vec::new();
+
+    // 1. declarations (any order: names resolve after the whole block is read)
+    for item in &fb.items {
+        let FbItem::Vars(sec) = item else { continue };
+        for d in &sec.decls {
+            if !type_ok(&d.ty.name) {
+                cx.err(
+                    Diagnostic::error(d.ty.span, format!("unsupported data type `{}`", d.ty.name))
+                        .with_label("fuzzy variables are numbers")
+                        .with_note("use REAL (or LREAL, INT, DINT)"),
+                );
+            }
+            for n in &d.names {
+                let key = n.name.to_ascii_lowercase();
+                if let Some(prev) = cx.syms.get(&key) {
+                    let prev = prev.span;
+                    cx.err(
+                        Diagnostic::error(n.span, format!("variable `{}` is declared twice", n.name))
+                            .with_note_at(prev, "first declared here"),
+                    );
+                    continue;
+                }
+                let kind = match sec.kind {
+                    VarKind::Input => {
+                        inputs.push(InputVariable::unbounded(n.name.clone()));
+                        input_ranges.push(d.range.clone());
+                        SymKind::Input(inputs.len() - 1)
+                    }
+                    VarKind::Output => {
+                        let mut o = OutputVariable::new(n.name.clone(), 0.0, 1.0);
+                        o.range = None;
+                        outputs.push(o);
+                        output_ranges.push(d.range.clone());
+                        SymKind::Output(outputs.len() - 1)
+                    }
+                    VarKind::Local => match &d.init {
+                        Some(Value::Number(v, _)) => SymKind::Const(*v),
+                        _ => {
+                            late_inputs.push((n.clone(), d.span));
+                            continue;
+                        }
+                    },
+                };
+                spans.vars.insert(n.name.clone(), n.span);
+                cx.syms.insert(
+                    key,
+                    Sym {
+                        kind,
+                        name: n.name.clone(),
+                        span: n.span,
+                    },
+                );
+            }
+            if sec.kind != VarKind::Local {
+                if let Some(init) = &d.init {
+                    cx.err(Diagnostic::warning(
+                        init.span(),
+                        "initial values of inputs and outputs are ignored",
+                    ));
+                }
+            }
+        }
+    }
+    // locals without a constant value are set from outside, like inputs
+    for (n, decl) in late_inputs {
+        cx.err(
+            Diagnostic::warning(n.span, format!("local `{}` has no constant initial value", n.name))
+                .with_label("it becomes an engine input, set at each evaluation")
+                .with_note_at(decl, "declared here"),
+        );
+        inputs.push(InputVariable::unbounded(n.name.clone()));
+        input_ranges.push(None);
+        spans.vars.insert(n.name.clone(), n.span);
+        cx.syms.insert(
+            n.name.to_ascii_lowercase(),
+            Sym {
+                kind: SymKind::Input(inputs.len() - 1),
+                name: n.name.clone(),
+                span: n.span,
+            },
+        );
+    }
+
+    // 2. FUZZIFY / DEFUZZIFY
+    let mut fuzzified: HashMap<usize, Span> = HashMap::new();
+    let mut defuzzified: HashMap<usize, Span> = HashMap::new();
+    let mut out_accu: Vec<Option<(SNorm, Span)>> = vec![None; outputs.len()];
+    for item in &fb.items {
+        match item {
+            FbItem::Fuzzify(b) => {
+                let idx = match cx.lookup(&b.var) {
+                    Some(Sym { kind: SymKind::Input(i), .. }) => i,
+                    Some(s) => {
+                        cx.err(
+                            Diagnostic::error(b.var.span, format!("FUZZIFY `{}`: not an input variable", b.var.name))
+                                .with_note_at(s.span, "declared here; FUZZIFY is for VAR_INPUT, DEFUZZIFY for VAR_OUTPUT"),
+                        );
+                        continue;
+                    }
+                    None => {
+                        let names = cx.names_of(|k| matches!(k, SymKind::Input(_)));
+                        cx.err(
+                            Diagnostic::error(b.var.span, format!("FUZZIFY `{}`: no such input variable", b.var.name))
+                                .with_label("not declared in VAR_INPUT")
+                                .with_note(format!("the inputs are: {names}")),
+                        );
+                        continue;
+                    }
+                };
+                if let Some(prev) = fuzzified.insert(idx, b.span) {
+                    cx.err(
+                        Diagnostic::error(b.var.span, format!("second FUZZIFY block for `{}`", b.var.name))
+                            .with_note_at(prev, "the first one is here"),
+                    );
+                    continue;
+                }
+                let name = inputs[idx].name.clone();
+                let mut range = input_ranges[idx].take();
+                for it in &b.items {
+                    match it {
+                        VarItem::Term(t) => {
+                            if let Some(td) = lower_term(&mut cx, t, &name, &mut spans, &inputs[idx].terms) {
+                                inputs[idx].terms.push(td);
+                            }
+                        }
+                        VarItem::Range(r) => {
+                            if range.is_some() {
+                                cx.err(Diagnostic::error(r.span, format!("second RANGE for `{name}`")));
+                            }
+                            range = Some(r.clone());
+                        }
+                        VarItem::Enabled(e, _) => inputs[idx].enabled = *e,
+                        VarItem::Lock(ws, _) => {
+                            for w in ws {
+                                if w.is("RANGE") {
+                                    inputs[idx].lock_range = true;
+                                } else {
+                                    cx.err(Diagnostic::error(w.span, format!("unknown LOCK `{}` for an input", w.name))
+                                        .with_note("inputs can only be locked to their RANGE"));
+                                }
+                            }
+                        }
+                        // the parser only admits these in DEFUZZIFY
+                        _ => {}
+                    }
+                }
+                if let Some(r) = range {
+                    inputs[idx].range = lower_range(&mut cx, &r);
+                }
+            }
+            FbItem::Defuzzify(b) => {
+                let idx = match cx.lookup(&b.var) {
+                    Some(Sym { kind: SymKind::Output(i), .. }) => i,
+                    Some(s) => {
+                        cx.err(
+                            Diagnostic::error(b.var.span, format!("DEFUZZIFY `{}`: not an output variable", b.var.name))
+                                .with_note_at(s.span, "declared here; DEFUZZIFY is for VAR_OUTPUT"),
+                        );
+                        continue;
+                    }
+                    None => {
+                        let names = cx.names_of(|k| matches!(k, SymKind::Output(_)));
+                        cx.err(
+                            Diagnostic::error(b.var.span, format!("DEFUZZIFY `{}`: no such output variable", b.var.name))
+                                .with_label("not declared in VAR_OUTPUT")
+                                .with_note(format!("the outputs are: {names}")),
+                        );
+                        continue;
+                    }
+                };
+                if let Some(prev) = defuzzified.insert(idx, b.span) {
+                    cx.err(
+                        Diagnostic::error(b.var.span, format!("second DEFUZZIFY block for `{}`", b.var.name))
+                            .with_note_at(prev, "the first one is here"),
+                    );
+                    continue;
+                }
+                let name = outputs[idx].name.clone();
+                let mut range = output_ranges[idx].take();
+                let mut method = None;
+                let mut default_seen = false;
+                for it in &b.items {
+                    match it {
+                        VarItem::Term(t) => {
+                            if let Some(td) = lower_term(&mut cx, t, &name, &mut spans, &outputs[idx].terms) {
+                                outputs[idx].terms.push(td);
+                            }
+                        }
+                        VarItem::Range(r) => {
+                            if range.is_some() {
+                                cx.err(Diagnostic::error(r.span, format!("second RANGE for `{name}`")));
+                            }
+                            range = Some(r.clone());
+                        }
+                        VarItem::Method(m, s) => {
+                            if method.is_some() {
+                                cx.err(Diagnostic::error(*s, "second METHOD in this DEFUZZIFY block"));
+                            }
+                            method = Some(*s);
+                            match defuzzifier(&m.name) {
+                                Some(d) => outputs[idx].defuzzifier = d,
+                                None => cx.err(
+                                    Diagnostic::error(m.span, format!("unknown defuzzification method `{}`", m.name))
+                                        .with_note("valid methods: COG, COGS, COA, LM, RM, MM, COGSS"),
+                                ),
+                            }
+                        }
+                        VarItem::Default(d) => {
+                            if default_seen {
+                                cx.err(Diagnostic::error(d.span, "second DEFAULT in this DEFUZZIFY block"));
+                            }
+                            default_seen = true;
+                            outputs[idx].hold_previous = d.nc;
+                            outputs[idx].default = match &d.value {
+                                None => None,
+                                Some(Value::Number(v, _)) if v.is_nan() => None,
+                                Some(Value::Number(v, s)) => {
+                                    if !v.is_finite() {
+                                        cx.err(Diagnostic::error(*s, "DEFAULT must be a finite number, `nan` or NC"));
+                                    }
+                                    Some(*v)
+                                }
+                                Some(Value::Var(id)) => match cx.lookup(id) {
+                                    Some(Sym { kind: SymKind::Const(c), .. }) => Some(c),
+                                    _ => {
+                                        cx.err(Diagnostic::error(id.span, "DEFAULT must be a number or NC")
+                                            .with_label("variables are not allowed here"));
+                                        None
+                                    }
+                                },
+                            };
+                        }
+                        VarItem::Accu(a, s) => match snorm(&a.name) {
+                            Some(n) => {
+                                outputs[idx].accumulation = Some(n);
+                                out_accu[idx] = Some((n, *s));
+                            }
+                            None => cx.err(unknown_alg(a, "accumulation method", SNORM_NAMES)),
+                        },
+                        VarItem::Lock(ws, _) => {
+                            for w in ws {
+                                if w.is("PREVIOUS") {
+                                    outputs[idx].hold_previous = true;
+                                } else if w.is("RANGE") {
+                                    outputs[idx].lock_range = true;
+                                } else {
+                                    cx.err(Diagnostic::error(w.span, format!("unknown LOCK `{}`", w.name))
+                                        .with_note("valid: PREVIOUS, RANGE"));
+                                }
+                            }
+                        }
+                        VarItem::Enabled(e, _) => outputs[idx].enabled = *e,
+                    }
+                }
+                if method.is_none() {
+                    cx.err(
+                        Diagnostic::error(b.var.span, format!("DEFUZZIFY `{name}` has no METHOD"))
+                            .with_note("add e.g. `METHOD : COG;` (COG, COGS, COA, LM, RM, MM)"),
+                    );
+                }
+                if !default_seen {
+                    cx.err(
+                        Diagnostic::warning(b.var.span, format!("DEFUZZIFY `{name}` has no DEFAULT"))
+                            .with_label("when no rule is active the output has no value (NaN)")
+                            .with_note("add e.g. `DEFAULT := 0;` or `DEFAULT := NC;`"),
+                    );
+                }
+                if let Some(r) = range {
+                    outputs[idx].range = lower_range(&mut cx, &r);
+                }
+            }
+            _ => {}
+        }
+    }
+    for (i, o) in outputs.iter().enumerate() {
+        if !defuzzified.contains_key(&i) {
+            let span = spans.vars.get(&o.name).copied().unwrap_or(fb.keyword);
+            cx.diags.push(
+                Diagnostic::error(span, format!("output `{}` has no DEFUZZIFY block", o.name))
+                    .with_label("declared here"),
+            );
+        }
+    }
+    // jFuzzyLogic-style RANGE after the declaration of an input without FUZZIFY
+    for i in 0..inputs.len() {
+        if let Some(r) = input_ranges[i].take() {
+            inputs[i].range = lower_range(&mut cx, &r);
+        }
+    }
+
+    // 3. rule blocks
+    for v in &inputs {
+        cx.terms.insert(v.name.clone(), v.terms.clone());
+    }
+    for v in &outputs {
+        cx.terms.insert(v.name.clone(), v.terms.clone());
+    }
+    let mut blocks: Vec<RuleBlock> = Vec::new();
+    let mut block_names: HashMap<String, Span> = HashMap::new();
+    for item in &fb.items {
+        let FbItem::RuleBlock(rb) = item else { continue };
+        let bi = blocks.len();
+        let name = rb.name.as_ref().map_or(String::new(), |n| n.name.clone());
+        if let Some(n) = &rb.name {
+            if let Some(prev) = block_names.insert(n.name.to_ascii_lowercase(), n.span) {
+                cx.err(
+                    Diagnostic::error(n.span, format!("duplicate RULEBLOCK `{}`", n.name))
+                        .with_note_at(prev, "first defined here"),
+                );
+            }
+        }
+        spans.blocks.insert(bi, rb.keyword);
+        let mut block = RuleBlock::new(name);
+        let mut and: Option<(TNorm, Span)> = None;
+        let mut or: Option<(SNorm, Span)> = None;
+        let mut last_is_and = true;
+        let mut labels: HashMap<String, Span> = HashMap::new();
+        for it in &rb.items {
+            match it {
+                RuleBlockItem::And(a, s) => match tnorm(&a.name) {
+                    Some(t) => {
+                        and = Some((t, *s));
+                        last_is_and = true;
+                    }
+                    None => cx.err(unknown_alg(a, "AND operator", TNORM_NAMES)),
+                },
+                RuleBlockItem::Or(a, s) => match snorm(&a.name) {
+                    Some(t) => {
+                        or = Some((t, *s));
+                        last_is_and = false;
+                    }
+                    None => cx.err(unknown_alg(a, "OR operator", SNORM_NAMES)),
+                },
+                RuleBlockItem::Act(a, _) => match tnorm(&a.name) {
+                    Some(t) => block.activation = t,
+                    None => cx.err(unknown_alg(a, "activation method", TNORM_NAMES)),
+                },
+                RuleBlockItem::Accu(a, _) => match snorm(&a.name) {
+                    Some(n) => block.accumulation = Some(n),
+                    None => cx.err(unknown_alg(a, "accumulation method", SNORM_NAMES)),
+                },
+                RuleBlockItem::Enabled(e, _) => block.enabled = *e,
+                RuleBlockItem::Rule(r) => {
+                    if let Some(l) = &r.label {
+                        if let Some(prev) = labels.insert(l.name.to_ascii_lowercase(), l.span) {
+                            cx.err(
+                                Diagnostic::error(l.span, format!("duplicate rule number `{}`", l.name))
+                                    .with_note_at(prev, "first used here"),
+                            );
+                        }
+                    }
+                    if let Some(rule) = lower_rule(&mut cx, r) {
+                        spans.rules.insert((bi, block.rules.len()), r.span);
+                        block.rules.push(rule);
+                    }
+                }
+            }
+        }
+        // one operator implies its De Morgan partner; jFuzzyLogic: the last one sets both
+        match (and, or) {
+            (Some((a, _)), Some((o, _))) if cx.dialect == Dialect::JFuzzyLogic => {
+                if last_is_and {
+                    block.and = a;
+                    block.or = a.dual();
+                } else {
+                    block.or = o;
+                    block.and = o.dual().unwrap_or(TNorm::Min);
+                }
+            }
+            (Some((a, sa)), Some((o, so))) => {
+                block.and = a;
+                block.or = o;
+                if a.dual() != o {
+                    cx.err(
+                        Diagnostic::error(so, format!("OR {} is not the De Morgan partner of AND {}", snorm_name(o), tnorm_name(a)))
+                            .with_label(format!("expected OR : {};", snorm_name(a.dual())))
+                            .with_note_at(sa, "the AND operator is declared here"),
+                    );
+                }
+            }
+            (Some((a, _)), None) => {
+                block.and = a;
+                block.or = a.dual();
+            }
+            (None, Some((o, s))) => {
+                block.or = o;
+                match o.dual() {
+                    Some(t) => block.and = t,
+                    None => cx.err(Diagnostic::error(s, format!("{} has no De Morgan partner and cannot be an OR operator", snorm_name(o)))),
+                }
+            }
+            (None, None) => {
+                let uses = rb.items.iter().any(|it| matches!(it, RuleBlockItem::Rule(r) if uses_connective(&r.condition)));
+                if uses {
+                    cx.err(
+                        Diagnostic::warning(rb.keyword, "no AND/OR operator declared; MIN/MAX are used")
+                            .with_note("add `AND : MIN;` to say so"),
+                    );
+                }
+            }
+        }
+        blocks.push(block);
+    }
+    // ACCU given nowhere for an output that rules conclude → MAX with a warning
+    for (oi, o) in outputs.iter().enumerate() {
+        if out_accu[oi].is_some() {
+            continue;
+        }
+        let used_by: Vec<&RuleBlock> = blocks
+            .iter()
+            .filter(|b| b.rules.iter().any(|r| r.conclusions.iter().any(|c| c.var == o.name)))
+            .collect();
+        if !used_by.is_empty() && used_by.iter().all(|b| b.accumulation.is_none()) && !o.defuzzifier.is_weighted() {
+            let span = spans.vars.get(&o.name).copied().unwrap_or(fb.keyword);
+            cx.diags.push(
+                Diagnostic::warning(span, format!("no ACCU for `{}`; MAX is used", o.name))
+                    .with_note("add `ACCU : MAX;` to the RULEBLOCK or the DEFUZZIFY block"),
+            );
+        }
+    }
+    for (bi, b) in blocks.iter().enumerate() {
+        let Some(acc) = b.accumulation else { continue };
+        for (oi, o) in outputs.iter().enumerate() {
+            if let Some((oa, os)) = out_accu[oi] {
+                if oa != acc && b.rules.iter().any(|r| r.conclusions.iter().any(|c| c.var == o.name)) {
+                    cx.diags.push(
+                        Diagnostic::error(os, format!("ACCU {} for `{}` disagrees with ACCU {} of the rule block", snorm_name(oa), o.name, snorm_name(acc)))
+                            .with_note_at(spans.blocks[&bi], "the rule block is here"),
+                    );
+                }
+            }
+        }
+    }
+
+    let def = EngineDef {
+        name: fb.name.as_ref().map_or(String::new(), |n| n.name.clone()),
+        inputs,
+        outputs,
+        rule_blocks: blocks,
+    };
+    if cx.diags.iter().filter(|d| d.is_error()).count() > first_error {
+        return None;
+    }
+    // the engine's own checks (shape constraints, defuzzifier/term compatibility, ranges)
+    if let Err(e) = fuzzy::Engine::new(def.clone()) {
+        cx.diags.push(engine_error(&e, &spans, fb.keyword));
+        return None;
+    }
+    Some(LoweredBlock {
+        def,
+        span: fb.keyword,
+        spans,
+    })
+}
+
+fn uses_connective(c: &Cond) -> bool {
+    match &c.kind {
+        CondKind::And(_) | CondKind::Or(_) => true,
+        CondKind::Not(x) => uses_connective(x),
+        _ => false,
+    }
+}
+
+/// Turns an engine build error into a diagnostic pointing at the offending declaration.
+pub fn engine_error(e: &fuzzy::Error, spans: &SpanMap, fallback: Span) -> Diagnostic {
+    use fuzzy::Error as E;
+    let span = match e {
+        E::InvalidTerm { variable, term, .. }
+        | E::UnknownParameter { variable, term, .. }
+        | E::DuplicateTerm { variable, term }
+        | E::DefuzzifierMismatch { variable, term, .. } => spans
+            .terms
+            .get(&(variable.clone(), term.clone()))
+            .or_else(|| spans.vars.get(variable))
+            .copied(),
+        E::InvalidRange { variable, .. }
+        | E::MissingRange { variable, .. }
+        | E::InvalidDefault { variable, .. }
+        | E::ConflictingAccumulation { variable, .. } => spans.vars.get(variable).copied(),
+        E::UnknownVariable { loc, .. }
+        | E::UnknownTerm { loc, .. }
+        | E::InvalidWeight { loc, .. }
+        | E::UnknownWeight { loc, .. }
+        | E::EmptyConclusion { loc }
+        | E::ExpressionTooDeep { loc, .. } => spans.rules.get(&(loc.block, loc.rule)).copied(),
+        E::MismatchedNorms { block, .. } => spans.blocks.get(block).copied(),
+        _ => None,
+    };
+    Diagnostic::error(span.unwrap_or(fallback), e.to_string())
+}
+
+fn lower_range(cx: &mut Cx<'_>, r: &RangeDecl) -> Option<(f64, f64)> {
+    let lo = const_value(cx, &r.lo)?;
+    let hi = const_value(cx, &r.hi)?;
+    if !(lo < hi) || !lo.is_finite() || !hi.is_finite() {
+        cx.err(
+            Diagnostic::error(r.span, format!("RANGE ({lo} .. {hi}) is empty or not finite"))
+                .with_label("need finite min < max"),
+        );
+        return None;
+    }
+    Some((lo, hi))
+}
+
+fn const_value(cx: &mut Cx<'_>, v: &Value) -> Option<f64> {
+    match v {
+        Value::Number(x, _) => Some(*x),
+        Value::Var(id) => match cx.lookup(id) {
+            Some(Sym { kind: SymKind::Const(c), .. }) => Some(c),
+            _ => {
+                cx.err(Diagnostic::error(id.span, "expected a number").with_label("variables are not allowed here"));
+                None
+            }
+        },
+    }
+}
+
+/// A number or a reference to an input (or a constant local) as an engine parameter.
+fn param(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<Param> {
+    match v {
+        Value::Number(x, s) => {
+            if !x.is_finite() {
+                cx.err(Diagnostic::error(*s, format!("{what} must be finite")));
+                return None;
+            }
+            Some(Param::Value(*x))
+        }
+        Value::Var(id) => match cx.lookup(id) {
+            Some(Sym { kind: SymKind::Const(c), .. }) => Some(Param::Value(c)),
+            Some(Sym { kind: SymKind::Input(_), name, .. }) => Some(Param::Input(name)),
+            Some(Sym { kind: SymKind::Output(_), span, .. }) => {
+                cx.err(
+                    Diagnostic::error(id.span, format!("{what} `{}` is an output variable", id.name))
+                        .with_label("only inputs and locals can be parameters")
+                        .with_note_at(span, "declared here"),
+                );
+                None
+            }
+            None => {
+                let names = cx.names_of(|k| matches!(k, SymKind::Input(_) | SymKind::Const(_)));
+                cx.err(
+                    Diagnostic::error(id.span, format!("unknown variable `{}`", id.name))
+                        .with_label(format!("{what} must be a number or an input variable"))
+                        .with_note(format!("the inputs and locals are: {names}")),
+                );
+                None
+            }
+        },
+    }
+}
+
+fn lower_term(cx: &mut Cx<'_>, t: &TermDecl, var: &str, spans: &mut SpanMap, existing: &[TermDef]) -> Option<TermDef> {
+    if let Some(prev) = existing.iter().find(|e| e.name.eq_ignore_ascii_case(&t.name.name)) {
+        let prev_span = spans.terms.get(&(var.to_string(), prev.name.clone())).copied();
+        let mut d = Diagnostic::error(t.name.span, format!("`{var}` has two terms named `{}`", t.name.name));
+        if let Some(p) = prev_span {
+            d = d.with_note_at(p, "the first one is here");
+        }
+        cx.err(d);
+        return None;
+    }
+    let Some((shape, height)) = lower_membership(cx, &t.mf, &t.name) else {
+        cx.broken.insert((var.to_string(), t.name.name.to_ascii_lowercase()));
+        return None;
+    };
+    spans.terms.insert((var.to_string(), t.name.name.clone()), t.span);
+    Some(TermDef {
+        name: t.name.name.clone(),
+        shape,
+        height,
+    })
+}
+
+fn lower_membership(cx: &mut Cx<'_>, mf: &Membership, term: &Ident) -> Option<(Shape, f64)> {
+    match mf {
+        Membership::Singleton(v) => Some((Shape::Singleton(param(cx, v, "a singleton position")?), 1.0)),
+        Membership::Points(pts) => Some((Shape::Points(points(cx, pts)?), 1.0)),
+        Membership::Function { span, .. } => {
+            cx.err(
+                Diagnostic::error(*span, format!("term `{}`: Function terms are not supported", term.name))
+                    .with_label("the engine has no expression terms")
+                    .with_note("approximate it with a point list or singletons"),
+            );
+            None
+        }
+        Membership::Shape { name, args } => shape(cx, name, args),
+    }
+}
+
+fn points(cx: &mut Cx<'_>, pts: &[Point]) -> Option<Vec<(Param, Param)>> {
+    let mut out = Vec::with_capacity(pts.len());
+    let mut ok = true;
+    let mut prev_x: Option<(f64, Span)> = None;
+    for p in pts {
+        let x = param(cx, &p.x, "a point's x");
+        let y = param(cx, &p.y, "a degree");
+        if let Some(Param::Value(xv)) = &x {
+            if let Some((px, ps)) = prev_x {
+                if *xv < px {
+                    cx.err(
+                        Diagnostic::error(p.span, format!("points must be in ascending x: {xv} comes after {px}"))
+                            .with_note_at(ps, "the previous point"),
+                    );
+                    ok = false;
+                }
+            }
+            prev_x = Some((*xv, p.span));
+        }
+        if let Some(Param::Value(yv)) = &y {
+            if !(0.0..=1.0).contains(yv) {
+                cx.err(Diagnostic::error(p.y.span(), format!("degree {yv} is outside [0, 1]")));
+                ok = false;
+            }
+        }
+        match (x, y) {
+            (Some(x), Some(y)) => out.push((x, y)),
+            _ => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
+
+/// (keyword, exact case required, parameter names) for every shape keyword.
+const SHAPE_SIGS: &[(&str, bool, &[&str])] = &[
+    ("TRIAN", false, &["min", "peak", "max"]),
+    ("TRAPE", false, &["a", "b", "c", "d"]),
+    ("GAUSS", false, &["mean", "sigma"]),
+    ("GAUSS2", false, &["mean1", "sigma1", "mean2", "sigma2"]),
+    ("GBELL", false, &["width", "slope", "centre"]),
+    ("SIGM", false, &["gain", "centre"]),
+    ("DSIGM", false, &["gain1", "centre1", "gain2", "centre2"]),
+    ("Cosine", true, &["center", "width"]),
+    ("COSINE", false, &["half-width", "centre"]),
+    ("Bell", false, &["center", "width", "slope"]),
+    ("Binary", false, &["start", "direction"]),
+    ("Concave", false, &["inflection", "end"]),
+    ("Constant", false, &["value"]),
+    ("Gaussian", false, &["mean", "sigma"]),
+    ("GaussianProduct", false, &["meanA", "sigmaA", "meanB", "sigmaB"]),
+    ("PiShape", false, &["bottomLeft", "topLeft", "topRight", "bottomRight"]),
+    ("Ramp", false, &["start", "end"]),
+    ("Rectangle", false, &["start", "end"]),
+    ("SShape", false, &["start", "end"]),
+    ("Sigmoid", false, &["inflection", "slope"]),
+    ("SigmoidDifference", false, &["left", "rising", "falling", "right"]),
+    ("SigmoidProduct", false, &["left", "rising", "falling", "right"]),
+    ("Spike", false, &["center", "width"]),
+    ("Trapezoid", false, &["a", "b", "c", "d"]),
+    ("Triangle", false, &["a", "b", "c"]),
+    ("ZShape", false, &["start", "end"]),
+];
+
+fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> {
+    if name.is("SINGLETONS") || name.is("Discrete") {
+        let pts: Vec<Point> = args
+            .chunks(2)
+            .map(|c| Point {
+                x: c[0].clone(),
+                y: c.get(1).cloned().unwrap_or(Value::Number(0.0, c[0].span())),
+                span: c[0].span().to(c[c.len() - 1].span()),
+            })
+            .collect();
+        if args.len() < 2 {
+            cx.err(Diagnostic::error(name.span, format!("{} needs (x, degree) pairs", name.name)));
+            return None;
+        }
+        // fuzzylite: an odd trailing number is the term's height
+        let (pts, h) = if args.len() % 2 == 1 {
+            (&pts[..pts.len() - 1], const_value(cx, &args[args.len() - 1])?)
+        } else {
+            (&pts[..], 1.0)
+        };
+        let p = points(cx, pts)?;
+        return Some((if name.is("SINGLETONS") { Shape::Singletons(p) } else { Shape::Points(p) }, h));
+    }
+    if name.is("Linear") {
+        cx.err(
+            Diagnostic::error(name.span, "Linear (Takagi-Sugeno) terms are not supported")
+                .with_note("use singletons with COGS"),
+        );
+        return None;
+    }
+    let sig = SHAPE_SIGS
+        .iter()
+        .find(|(k, exact, _)| if *exact { *k == name.name } else { k.eq_ignore_ascii_case(&name.name) })?;
+    let n = sig.2.len();
+    // fuzzylite writes an optional height after the parameters
+    if args.len() != n && args.len() != n + 1 {
+        cx.err(
+            Diagnostic::error(name.span, format!("{} takes {n} parameters ({}), found {}", sig.0, sig.2.join(", "), args.len()))
+                .with_label("wrong number of parameters"),
+        );
+        return None;
+    }
+    let mut ps = Vec::with_capacity(n);
+    for a in &args[..n] {
+        ps.push(param(cx, a, "a term parameter"));
+    }
+    let height = match args.get(n) {
+        Some(h) => const_value(cx, h)?,
+        None => 1.0,
+    };
+    let ps: Vec<Param> = ps.into_iter().collect::<Option<Vec<_>>>()?;
+    let p = |i: usize| ps[i].clone();
+    let scale = |p: Param, k: f64| match p {
+        Param::Value(v) => Some(Param::Value(v * k)),
+        Param::Input(_) => None,
+    };
+    let s = match sig.0 {
+        "TRIAN" | "Triangle" => Shape::Triangle(p(0), p(1), p(2)),
+        "TRAPE" | "Trapezoid" => Shape::Trapezoid(p(0), p(1), p(2), p(3)),
+        "GAUSS" | "Gaussian" => Shape::Gaussian(p(0), p(1)),
+        "GAUSS2" | "GaussianProduct" => Shape::Gaussian2(p(0), p(1), p(2), p(3)),
+        "GBELL" => Shape::Bell(p(2), p(0), p(1)),
+        "Bell" => Shape::Bell(p(0), p(1), p(2)),
+        "SIGM" => Shape::Sigmoid(p(1), p(0)),
+        "Sigmoid" => Shape::Sigmoid(p(0), p(1)),
+        "DSIGM" => Shape::SigmoidDifference(p(1), p(0), p(2), p(3)),
+        "SigmoidDifference" => Shape::SigmoidDifference(p(0), p(1), p(2), p(3)),
+        "SigmoidProduct" => Shape::SigmoidProduct(p(0), p(1), p(2), p(3)),
+        "COSINE" => match scale(p(0), 2.0) {
+            Some(w) => Shape::Cosine(p(1), w),
+            None => {
+                cx.err(Diagnostic::error(args[0].span(), "COSINE's width must be a constant")
+                    .with_note("use fuzzylite's `Cosine center width` for a variable width"));
+                return None;
+            }
+        },
+        "Cosine" => Shape::Cosine(p(0), p(1)),
+        "Binary" => Shape::Binary(p(0), p(1)),
+        "Concave" => Shape::Concave(p(0), p(1)),
+        "Constant" => Shape::Singleton(p(0)),
+        "PiShape" => Shape::PiShape(p(0), p(1), p(2), p(3)),
+        "Ramp" => Shape::Ramp(p(0), p(1)),
+        "Rectangle" => Shape::Rectangle(p(0), p(1)),
+        "SShape" => Shape::SShape(p(0), p(1)),
+        "ZShape" => Shape::ZShape(p(0), p(1)),
+        "Spike" => Shape::Spike(p(0), p(1)),
+        _ => return None,
+    };
+    Some((s, height))
+}
+
+fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl) -> Option<Rule> {
+    let antecedent = cond(cx, &r.condition);
+    let mut conclusions = Vec::new();
+    let mut ok = true;
+    for c in &r.conclusions {
+        match conclusion(cx, c) {
+            Some(c) => conclusions.push(c),
+            None => ok = false,
+        }
+    }
+    let weight = match &r.weight {
+        Some(w) => weight(cx, w),
+        None => Some(Param::Value(1.0)),
+    };
+    if r.weight.is_some() && r.conclusions.len() > 1 {
+        if let Some(w) = &r.weight {
+            cx.err(
+                Diagnostic::warning(w.span(), "this WITH applies to the whole rule")
+                    .with_label("a trailing WITH weighs every subconclusion (CD1 grammar)")
+                    .with_note("to weigh only the last subconclusion, write its WITH before a `,`-separated list ends, or give each one its own"),
+            );
+        }
+    }
+    let (antecedent, weight) = (antecedent?, weight?);
+    if !ok {
+        return None;
+    }
+    Some(Rule {
+        label: r.label.as_ref().map(|l| l.name.clone()),
+        antecedent,
+        conclusions,
+        weight,
+    })
+}
+
+fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<Param> {
+    let p = param(cx, w, "a weight")?;
+    if let Param::Value(v) = p {
+        if !(0.0..=1.0).contains(&v) {
+            cx.err(Diagnostic::error(w.span(), format!("weight {v} is outside [0, 1]")));
+            return None;
+        }
+    }
+    Some(p)
+}
+
+fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
+    Some(match h.name.to_ascii_lowercase().as_str() {
+        "not" => Hedge::Not,
+        "very" => Hedge::Very,
+        "somewhat" => Hedge::Somewhat,
+        "extremely" => Hedge::Extremely,
+        "seldom" => Hedge::Seldom,
+        "any" => Hedge::Any,
+        _ => {
+            cx.err(Diagnostic::error(h.span, format!("unknown hedge `{}`", h.name)));
+            return None;
+        }
+    })
+}
+
+fn term_of<'t>(terms: impl Iterator<Item = &'t TermDef>, t: &Ident) -> Option<String> {
+    let v: Vec<&TermDef> = terms.collect();
+    v.iter().find(|d| d.name.eq_ignore_ascii_case(&t.name)).map(|d| d.name.clone())
+}
+
+fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
+    match &c.kind {
+        CondKind::And(v) | CondKind::Or(v) => {
+            let is_and = matches!(c.kind, CondKind::And(_));
+            let parts: Vec<Option<Expr>> = v.iter().map(|x| cond(cx, x)).collect();
+            let parts: Vec<Expr> = parts.into_iter().collect::<Option<Vec<_>>>()?;
+            Some(fold(parts, is_and))
+        }
+        CondKind::Not(x) => Some(Expr::Not(Box::new(cond(cx, x)?))),
+        CondKind::Var(id) => match cx.lookup(id) {
+            Some(Sym { kind: SymKind::Input(_), name, .. }) => Some(Expr::Var(name)),
+            other => {
+                let mut d = Diagnostic::error(id.span, format!("`{}` is not an input variable", id.name))
+                    .with_label("a bare variable in a condition must be an input holding a degree");
+                if other.is_none() {
+                    d = d.with_note(format!("the inputs are: {}", cx.names_of(|k| matches!(k, SymKind::Input(_)))));
+                }
+                cx.err(d);
+                None
+            }
+        },
+        CondKind::Is { var, hedges, term } => {
+            let Some(sym) = cx.lookup(var) else {
+                let names = cx.names_of(|k| matches!(k, SymKind::Input(_)));
+                cx.err(
+                    Diagnostic::error(var.span, format!("unknown variable `{}`", var.name))
+                        .with_label("not declared in VAR_INPUT")
+                        .with_note(format!("the inputs are: {names}")),
+                );
+                return None;
+            };
+            let SymKind::Input(_) = sym.kind else {
+                cx.err(
+                    Diagnostic::error(var.span, format!("`{}` is not an input variable", var.name))
+                        .with_label("conditions test inputs")
+                        .with_note_at(sym.span, "declared here"),
+                );
+                return None;
+            };
+            resolve_is(cx, &sym, hedges, term)
+        }
+    }
+}
+
+fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Option<Expr> {
+    let found = cx.find_term(&sym.name, term);
+    let first = cx.first_term(&sym.name);
+    let mut hs = Vec::new();
+    for h in hedges {
+        hs.push(hedge(cx, h)?);
+    }
+    let term_name = match found {
+        Some(n) => {
+            if n != term.name {
+                cx.check_spelling(term, &n, term.span);
+            }
+            n
+        }
+        // fuzzylite: `x is any` has no term
+        None if term.is("any") && first.is_some() => {
+            hs.push(Hedge::Any);
+            first.unwrap_or_default()
+        }
+        None if cx.broken.contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) => return None,
+        None => {
+            let names = cx.term_list(&sym.name);
+            cx.err(
+                Diagnostic::error(term.span, format!("`{}` has no term `{}`", sym.name, term.name))
+                    .with_label("unknown term")
+                    .with_note(format!("the terms of `{}` are: {names}", sym.name))
+                    .with_note_at(sym.span, "the variable is declared here"),
+            );
+            return None;
+        }
+    };
+    let negated = matches!(hs.first(), Some(Hedge::Not));
+    if negated {
+        hs.remove(0);
+    }
+    Some(Expr::Is {
+        var: sym.name.clone(),
+        hedges: hs,
+        term: term_name,
+        negated,
+    })
+}
+
+/// Folds a chain into binary nodes: left-deep for short chains (as written), balanced for
+/// long ones so that depth stays logarithmic.
+fn fold(mut parts: Vec<Expr>, is_and: bool) -> Expr {
+    let mk = |a: Expr, b: Expr| {
+        if is_and {
+            Expr::And(Box::new(a), Box::new(b))
+        } else {
+            Expr::Or(Box::new(a), Box::new(b))
+        }
+    };
+    if parts.len() <= LEFT_FOLD_MAX {
+        let mut it = parts.into_iter();
+        let first = it.next().unwrap_or(Expr::Var(String::new()));
+        return it.fold(first, mk);
+    }
+    while parts.len() > 1 {
+        let mut next = Vec::with_capacity(parts.len() / 2 + 1);
+        let mut it = parts.into_iter();
+        while let Some(a) = it.next() {
+            match it.next() {
+                Some(b) => next.push(mk(a, b)),
+                None => next.push(a),
+            }
+        }
+        parts = next;
+    }
+    parts.pop().unwrap_or(Expr::Var(String::new()))
+}
+
+/// Chains up to this long lower to a left-deep tree (what the text says).
+pub const LEFT_FOLD_MAX: usize = 32;
+
+fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
+    let Some(sym) = cx.lookup(&c.var) else {
+        let names = cx.names_of(|k| matches!(k, SymKind::Output(_)));
+        cx.err(
+            Diagnostic::error(c.var.span, format!("unknown variable `{}`", c.var.name))
+                .with_label("not declared in VAR_OUTPUT")
+                .with_note(format!("the outputs are: {names}")),
+        );
+        return None;
+    };
+    let SymKind::Output(_) = sym.kind else {
+        cx.err(
+            Diagnostic::error(c.var.span, format!("`{}` is not an output variable", c.var.name))
+                .with_label("conclusions set outputs")
+                .with_note_at(sym.span, "declared here"),
+        );
+        return None;
+    };
+    let Some(term) = &c.term else {
+        cx.err(
+            Diagnostic::error(c.span, "a subconclusion without IS is not supported")
+                .with_note("write `output IS term`"),
+        );
+        return None;
+    };
+    let found = cx.find_term(&sym.name, term);
+    if found.is_none() && cx.broken.contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) {
+        return None;
+    }
+    let Some(tn) = found else {
+        let names = cx.term_list(&sym.name);
+        cx.err(
+            Diagnostic::error(term.span, format!("`{}` has no term `{}`", sym.name, term.name))
+                .with_label("unknown term")
+                .with_note(format!("the terms of `{}` are: {names}", sym.name))
+                .with_note_at(sym.span, "the variable is declared here"),
+        );
+        return None;
+    };
+    if tn != term.name {
+        cx.check_spelling(term, &tn, term.span);
+    }
+    let mut hs = Vec::new();
+    for h in &c.hedges {
+        hs.push(hedge(cx, h)?);
+    }
+    let weight = match &c.weight {
+        Some(w) => weight(cx, w)?,
+        None => Param::Value(1.0),
+    };
+    Some(Conclusion {
+        var: sym.name,
+        hedges: hs,
+        term: tn,
+        weight,
+    })
+}
+
+const TNORM_NAMES: &str = "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: AlgebraicProduct names HPROD, DPROD, EPROD, NMIN)";
+const SNORM_NAMES: &str = "MAX, ASUM, BSUM, NSUM, PROBOR, SUM, DMAX, NIPMAX, EINSTEIN, HAMACHER (fuzzylite: ESUM, DSUM, HSUM, NMAX)";
+
+fn unknown_alg(a: &Ident, what: &str, valid: &str) -> Diagnostic {
+    Diagnostic::error(a.span, format!("unknown {what} `{}`", a.name)).with_note(format!("valid: {valid}"))
+}
+
+/// T-norm by FCL name (IEC, jFuzzyLogic and fuzzylite spellings).
+pub fn tnorm(name: &str) -> Option<TNorm> {
+    Some(match name.to_ascii_uppercase().as_str() {
+        "MIN" => TNorm::Min,
+        "PROD" => TNorm::Product,
+        "BDIF" => TNorm::BoundedDifference,
+        "DMIN" | "DPROD" => TNorm::Drastic,
+        "EPROD" | "EINSTEIN" => TNorm::Einstein,
+        "HPROD" | "HAMACHER" => TNorm::Hamacher,
+        "NIPMIN" | "NMIN" => TNorm::NilpotentMin,
+        _ => return None,
+    })
+}
+
+/// S-norm by FCL name (IEC, jFuzzyLogic and fuzzylite spellings).
+pub fn snorm(name: &str) -> Option<SNorm> {
+    Some(match name.to_ascii_uppercase().as_str() {
+        "MAX" => SNorm::Max,
+        "ASUM" | "PROBOR" => SNorm::ProbabilisticSum,
+        "BSUM" => SNorm::BoundedSum,
+        "DMAX" | "DSUM" => SNorm::Drastic,
+        "ESUM" | "EINSTEIN" => SNorm::Einstein,
+        "HSUM" | "HAMACHER" => SNorm::Hamacher,
+        "NIPMAX" | "NMAX" => SNorm::NilpotentMax,
+        "NSUM" => SNorm::NormalizedSum,
+        "SUM" => SNorm::UnboundedSum,
+        _ => return None,
+    })
+}
+
+/// Defuzzifier by FCL METHOD name.
+pub fn defuzzifier(name: &str) -> Option<Defuzzifier> {
+    Some(match name.to_ascii_uppercase().as_str() {
+        "COG" => Defuzzifier::Centroid,
+        "COA" => Defuzzifier::Bisector,
+        "LM" => Defuzzifier::SmallestOfMaximum,
+        "RM" => Defuzzifier::LargestOfMaximum,
+        "MM" | "MOM" => Defuzzifier::MeanOfMaximum,
+        "COGS" => Defuzzifier::WeightedAverage,
+        "COGSS" => Defuzzifier::WeightedSum,
+        _ => return None,
+    })
+}
+
+/// The canonical FCL name of a T-norm.
+pub fn tnorm_name(t: TNorm) -> &'static str {
+    match t {
+        TNorm::Min => "MIN",
+        TNorm::Product => "PROD",
+        TNorm::BoundedDifference => "BDIF",
+        TNorm::Drastic => "DMIN",
+        TNorm::Einstein => "EPROD",
+        TNorm::Hamacher => "HPROD",
+        TNorm::NilpotentMin => "NIPMIN",
+    }
+}
+
+/// The canonical FCL name of an S-norm.
+pub fn snorm_name(s: SNorm) -> &'static str {
+    match s {
+        SNorm::Max => "MAX",
+        SNorm::ProbabilisticSum => "ASUM",
+        SNorm::BoundedSum => "BSUM",
+        SNorm::Drastic => "DMAX",
+        SNorm::Einstein => "ESUM",
+        SNorm::Hamacher => "HSUM",
+        SNorm::NilpotentMax => "NIPMAX",
+        SNorm::NormalizedSum => "NSUM",
+        SNorm::UnboundedSum => "SUM",
+    }
+}
+
+/// The canonical FCL METHOD name of a defuzzifier.
+pub fn defuzzifier_name(d: Defuzzifier) -> &'static str {
+    match d {
+        Defuzzifier::Centroid => "COG",
+        Defuzzifier::Bisector => "COA",
+        Defuzzifier::SmallestOfMaximum => "LM",
+        Defuzzifier::LargestOfMaximum => "RM",
+        Defuzzifier::MeanOfMaximum => "MM",
+        Defuzzifier::WeightedAverage => "COGS",
+        Defuzzifier::WeightedSum => "COGSS",
+    }
+}

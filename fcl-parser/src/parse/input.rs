@@ -1,0 +1,200 @@
+//! A token slice as a nom [`Input`], and the parser's error type.
+
+use std::iter::Enumerate;
+
+use nom::error::{ErrorKind, ParseError};
+use nom::{Input, Needed};
+
+use crate::diagnostic::Note;
+use crate::lex::{Token, TokenKind};
+use crate::span::Span;
+use crate::Dialect;
+
+/// The parser's input: the remaining tokens, the source they came from and the dialect.
+#[derive(Debug, Clone, Copy)]
+pub struct Tokens<'a> {
+    /// Remaining tokens; the last one is always `Eof`.
+    pub toks: &'a [Token],
+    /// The whole source text (for identifier spellings).
+    pub src: &'a str,
+    /// Which dialect is being parsed.
+    pub dialect: Dialect,
+}
+
+impl<'a> Tokens<'a> {
+    /// The next token (the `Eof` token at the end).
+    pub fn peek(&self) -> Token {
+        self.toks.first().copied().unwrap_or(Token {
+            kind: TokenKind::Eof,
+            span: Span::new(self.src.len(), self.src.len()),
+        })
+    }
+
+    /// The token after the next one.
+    pub fn peek2(&self) -> Token {
+        self.toks.get(1).copied().unwrap_or(Token {
+            kind: TokenKind::Eof,
+            span: Span::new(self.src.len(), self.src.len()),
+        })
+    }
+
+    /// The text of a token.
+    pub fn text(&self, t: Token) -> &'a str {
+        self.src.get(t.span.start()..t.span.end()).unwrap_or("")
+    }
+
+    /// The remaining input after the next token.
+    pub fn advance(self) -> Tokens<'a> {
+        self.take_from(1.min(self.toks.len()))
+    }
+
+    /// Describes the next token for `found ...` messages.
+    pub fn describe_next(&self) -> String {
+        describe(self.peek(), self.text(self.peek()))
+    }
+}
+
+/// A short human description of a token.
+pub fn describe(t: Token, text: &str) -> String {
+    match t.kind {
+        TokenKind::Eof => "end of file".to_string(),
+        TokenKind::Ident if crate::parse::is_keyword(text, crate::Dialect::Tolerant) => {
+            text.to_ascii_uppercase()
+        }
+        TokenKind::Ident => format!("identifier `{text}`"),
+        TokenKind::Number { .. } => format!("number `{text}`"),
+        _ => format!("`{text}`"),
+    }
+}
+
+impl<'a> Input for Tokens<'a> {
+    type Item = &'a Token;
+    type Iter = std::slice::Iter<'a, Token>;
+    type IterIndices = Enumerate<Self::Iter>;
+
+    fn input_len(&self) -> usize {
+        self.toks.len()
+    }
+    fn take(&self, index: usize) -> Self {
+        Tokens {
+            toks: &self.toks[..index],
+            ..*self
+        }
+    }
+    fn take_from(&self, index: usize) -> Self {
+        Tokens {
+            toks: &self.toks[index..],
+            ..*self
+        }
+    }
+    fn take_split(&self, index: usize) -> (Self, Self) {
+        (self.take_from(index), self.take(index))
+    }
+    fn position<P>(&self, predicate: P) -> Option<usize>
+    where
+        P: Fn(Self::Item) -> bool,
+    {
+        self.toks.iter().position(predicate)
+    }
+    fn iter_elements(&self) -> Self::Iter {
+        self.toks.iter()
+    }
+    fn iter_indices(&self) -> Self::IterIndices {
+        self.toks.iter().enumerate()
+    }
+    fn slice_index(&self, count: usize) -> Result<usize, Needed> {
+        if self.toks.len() >= count {
+            Ok(count)
+        } else {
+            Err(Needed::new(count - self.toks.len()))
+        }
+    }
+}
+
+/// A syntax error in progress: where, what was expected, and helpful notes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PErr {
+    /// The offending token's span.
+    pub span: Span,
+    /// What would have been accepted here (deduplicated when rendered).
+    pub expected: Vec<&'static str>,
+    /// What was found.
+    pub found: String,
+    /// A full message replacing `expected ... found ...`.
+    pub message: Option<String>,
+    /// Notes, innermost block first.
+    pub notes: Vec<Note>,
+}
+
+impl PErr {
+    /// "expected `what`" at the next token of `i`.
+    pub fn expected(i: &Tokens<'_>, what: &'static str) -> PErr {
+        PErr {
+            span: i.peek().span,
+            expected: vec![what],
+            found: i.describe_next(),
+            message: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// A custom message at `span`.
+    pub fn custom(span: Span, message: impl Into<String>) -> PErr {
+        PErr {
+            span,
+            expected: Vec::new(),
+            found: String::new(),
+            message: Some(message.into()),
+            notes: Vec::new(),
+        }
+    }
+
+    /// The rendered main message.
+    pub fn text(&self) -> String {
+        if let Some(m) = &self.message {
+            return m.clone();
+        }
+        let mut exp: Vec<&str> = Vec::new();
+        for e in &self.expected {
+            if !exp.contains(e) {
+                exp.push(e);
+            }
+        }
+        let list = match exp.len() {
+            0 => "something else".to_string(),
+            1 => exp[0].to_string(),
+            n => format!("{} or {}", exp[..n - 1].join(", "), exp[n - 1]),
+        };
+        format!("expected {list}, found {}", self.found)
+    }
+}
+
+impl<'a> ParseError<Tokens<'a>> for PErr {
+    fn from_error_kind(input: Tokens<'a>, _kind: ErrorKind) -> Self {
+        PErr {
+            span: input.peek().span,
+            expected: Vec::new(),
+            found: input.describe_next(),
+            message: None,
+            notes: Vec::new(),
+        }
+    }
+
+    fn append(_input: Tokens<'a>, _kind: ErrorKind, other: Self) -> Self {
+        other
+    }
+
+    fn or(mut self, other: Self) -> Self {
+        // keep the error that got furthest; merge expectations at the same place
+        if other.span.start > self.span.start || (self.expected.is_empty() && self.message.is_none()) {
+            other
+        } else if other.span.start == self.span.start {
+            if self.message.is_none() {
+                self.expected.extend(other.expected);
+            }
+            self
+        } else {
+            self
+        }
+    }
+}

@@ -1,0 +1,1183 @@
+//! The nom parser: tokens to the syntax tree ([`crate::ast`]).
+//!
+//! Every block is parsed as "items in any order until the END keyword"; an item is chosen
+//! by its first keyword, after which the parser `cut`s, so an error points at the real
+//! problem and says what was expected instead of backtracking to a vague top-level error.
+
+mod input;
+
+pub use input::{PErr, Tokens};
+
+use nom::branch::alt;
+use nom::combinator::{cut, opt};
+use nom::sequence::preceded;
+use nom::{Err, IResult, Parser};
+
+use crate::ast::*;
+use crate::diagnostic::Diagnostic;
+use crate::lex::{Token, TokenKind};
+use crate::span::Span;
+use crate::Dialect;
+
+type R<'a, T> = IResult<Tokens<'a>, T, PErr>;
+
+/// Maximum nesting depth of parentheses and NOT in a condition (Data Check List item).
+pub const MAX_DEPTH: usize = 256;
+
+/// Words that can never be identifiers.
+const KEYWORDS: &[&str] = &[
+    "FUNCTION_BLOCK",
+    "END_FUNCTION_BLOCK",
+    "VAR_INPUT",
+    "VAR_OUTPUT",
+    "VAR",
+    "END_VAR",
+    "FUZZIFY",
+    "END_FUZZIFY",
+    "DEFUZZIFY",
+    "END_DEFUZZIFY",
+    "RULEBLOCK",
+    "END_RULEBLOCK",
+    "OPTIONS",
+    "END_OPTIONS",
+    "OPTION",
+    "END_OPTION",
+    "TERM",
+    "METHOD",
+    "DEFAULT",
+    "RANGE",
+    "ACT",
+    "ACCU",
+    "RULE",
+    "IF",
+    "THEN",
+    "IS",
+    "AND",
+    "OR",
+    "NOT",
+    "WITH",
+    "NC",
+    "LOCK",
+    "ENABLED",
+];
+
+/// Algorithm names the standard also reserves (enforced in the strict dialect only; peers
+/// do not enforce them).
+const ALGORITHM_NAMES: &[&str] = &[
+    "MIN", "MAX", "PROD", "ASUM", "BSUM", "BDIF", "NSUM", "COG", "COGS", "COA", "LM", "RM",
+];
+
+/// Hedges (fuzzylite) that may stand between `IS` and a term.
+pub const HEDGES: &[&str] = &["not", "very", "somewhat", "extremely", "seldom", "any"];
+
+/// Whether `word` is reserved in `dialect`.
+pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
+    KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(word))
+        || (dialect == Dialect::Strict && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
+}
+
+/// Parses a token stream (from [`crate::lex::lex`]) into a file.
+///
+/// # Errors
+/// The first syntax error, as a diagnostic with what was expected and notes.
+pub fn parse_tokens(toks: &[Token], src: &str, dialect: Dialect) -> Result<File, Diagnostic> {
+    let i = Tokens { toks, src, dialect };
+    match file(i) {
+        Ok((_, f)) => Ok(f),
+        Err(Err::Error(e) | Err::Failure(e)) => Err(to_diagnostic(e)),
+        Err(Err::Incomplete(_)) => Err(Diagnostic::error(
+            Span::new(src.len(), src.len()),
+            "unexpected end of file",
+        )),
+    }
+}
+
+fn to_diagnostic(e: PErr) -> Diagnostic {
+    let mut d = Diagnostic::error(e.span, e.text());
+    if e.message.is_none() && !e.expected.is_empty() {
+        d = d.with_label(format!("expected {}", e.expected[0]));
+    }
+    d.notes = e.notes;
+    d
+}
+
+fn fail<T>(e: PErr) -> Result<T, Err<PErr>> {
+    Err(Err::Failure(e))
+}
+
+fn strict(i: &Tokens<'_>) -> bool {
+    i.dialect == Dialect::Strict
+}
+
+/// In the strict dialect, rejects an extension at `span`.
+fn extension(i: &Tokens<'_>, span: Span, what: &str) -> Result<(), Err<PErr>> {
+    if strict(i) {
+        fail(PErr::custom(
+            span,
+            format!("{what} is not standard FCL (IEC 61131-7); it is accepted in the tolerant dialect"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn is_kw(i: &Tokens<'_>, k: &str) -> bool {
+    let t = i.peek();
+    t.kind == TokenKind::Ident && i.text(t).eq_ignore_ascii_case(k)
+}
+
+/// A keyword, case-insensitively.
+fn kw<'a>(k: &'static str) -> impl Fn(Tokens<'a>) -> R<'a, Span> {
+    move |i: Tokens<'a>| {
+        if is_kw(&i, k) {
+            Ok((i.advance(), i.peek().span))
+        } else {
+            Err(Err::Error(PErr::expected(&i, k)))
+        }
+    }
+}
+
+fn punct<'a>(kind: TokenKind, name: &'static str) -> impl Fn(Tokens<'a>) -> R<'a, Span> {
+    move |i: Tokens<'a>| {
+        if i.peek().kind == kind {
+            Ok((i.advance(), i.peek().span))
+        } else {
+            Err(Err::Error(PErr::expected(&i, name)))
+        }
+    }
+}
+
+fn semi(i: Tokens<'_>) -> R<'_, Span> {
+    punct(TokenKind::Semi, "`;`")(i)
+}
+fn colon(i: Tokens<'_>) -> R<'_, Span> {
+    punct(TokenKind::Colon, "`:`")(i)
+}
+fn assign(i: Tokens<'_>) -> R<'_, Span> {
+    punct(TokenKind::Assign, "`:=`")(i)
+}
+
+/// A word token, keyword or not (for algorithm names after `:`).
+fn word(i: Tokens<'_>) -> R<'_, Ident> {
+    let t = i.peek();
+    if t.kind == TokenKind::Ident {
+        Ok((
+            i.advance(),
+            Ident {
+                name: i.text(t).to_string(),
+                span: t.span,
+            },
+        ))
+    } else {
+        Err(Err::Error(PErr::expected(&i, "a name")))
+    }
+}
+
+/// An identifier that is not a reserved word.
+fn ident(i: Tokens<'_>) -> R<'_, Ident> {
+    let t = i.peek();
+    if t.kind == TokenKind::Ident {
+        let text = i.text(t);
+        if is_keyword(text, i.dialect) {
+            let mut e = PErr::expected(&i, "identifier");
+            if !KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(text)) {
+                e.notes.push(crate::diagnostic::Note {
+                    message: format!(
+                        "`{text}` is an algorithm name, reserved by IEC 61131-7 (Table 5.4.2-1)"
+                    ),
+                    span: None,
+                });
+            }
+            return Err(Err::Error(e));
+        }
+        if !strict(&i) || !text.contains("__") {
+            return Ok((
+                i.advance(),
+                Ident {
+                    name: text.to_string(),
+                    span: t.span,
+                },
+            ));
+        }
+        return fail(PErr::custom(
+            t.span,
+            format!("identifier `{text}` contains two consecutive underscores (IEC 61131-3)"),
+        ));
+    }
+    Err(Err::Error(PErr::expected(&i, "identifier")))
+}
+
+/// A signed number, or `nan`/`inf` (tolerant dialects).
+fn number(i: Tokens<'_>) -> R<'_, (f64, Span)> {
+    let start = i.peek().span;
+    let (neg, j) = match i.peek().kind {
+        TokenKind::Minus => (true, i.advance()),
+        TokenKind::Plus => (false, i.advance()),
+        _ => (false, i),
+    };
+    let t = j.peek();
+    let v = match t.kind {
+        TokenKind::Number { value, .. } => value,
+        TokenKind::Ident => {
+            let text = j.text(t).to_ascii_lowercase();
+            let v = match text.as_str() {
+                "nan" => f64::NAN,
+                "inf" | "infinity" => f64::INFINITY,
+                _ => return Err(Err::Error(PErr::expected(&i, "number"))),
+            };
+            extension(&j, t.span, "`nan`/`inf`")?;
+            v
+        }
+        _ => {
+            let e = PErr::expected(&j, "number");
+            return if j.toks.len() != i.toks.len() {
+                fail(e)
+            } else {
+                Err(Err::Error(e))
+            };
+        }
+    };
+    Ok((j.advance(), (if neg { -v } else { v }, start.to(t.span))))
+}
+
+/// A number or a variable.
+fn value(i: Tokens<'_>) -> R<'_, Value> {
+    alt((
+        |i| number(i).map(|(r, (v, s))| (r, Value::Number(v, s))),
+        |i| ident(i).map(|(r, id)| (r, Value::Var(id))),
+    ))
+    .parse(i)
+    .map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["number or variable"];
+            e
+        })
+    })
+}
+
+fn span_from(start: Span, rest: &Tokens<'_>, prev: Span) -> Span {
+    let _ = rest;
+    start.to(prev)
+}
+
+/// Parses items until `end`; on an unknown item the error lists `expected` and `end`.
+fn items<'a, T>(
+    mut i: Tokens<'a>,
+    end: &'static str,
+    expected: &[&'static str],
+    mut item: impl FnMut(Tokens<'a>) -> R<'a, T>,
+) -> R<'a, (Vec<T>, Span)> {
+    let mut out = Vec::new();
+    loop {
+        if is_kw(&i, end) {
+            let s = i.peek().span;
+            return Ok((i.advance(), (out, s)));
+        }
+        match item(i) {
+            Ok((rest, v)) => {
+                out.push(v);
+                i = rest;
+            }
+            Err(Err::Error(mut e)) => {
+                e.span = i.peek().span;
+                e.found = i.describe_next();
+                e.message = None;
+                e.expected = expected.to_vec();
+                e.expected.push(end);
+                return fail(e);
+            }
+            Err(other) => return Err(other),
+        }
+    }
+}
+
+/// Adds "block still open" notes to errors at a block boundary or end of file.
+fn in_block<T>(r: Result<T, Err<PErr>>, i: &Tokens<'_>, what: String, opened: Span) -> Result<T, Err<PErr>> {
+    r.map_err(|e| {
+        e.map(|mut e| {
+            let at_boundary = i
+                .toks
+                .iter()
+                .find(|t| t.span == e.span)
+                .map(|t| {
+                    t.kind == TokenKind::Eof
+                        || (t.kind == TokenKind::Ident
+                            && [
+                                "FUNCTION_BLOCK",
+                                "END_FUNCTION_BLOCK",
+                                "FUZZIFY",
+                                "DEFUZZIFY",
+                                "RULEBLOCK",
+                                "VAR_INPUT",
+                                "VAR_OUTPUT",
+                                "VAR",
+                                "END_FUZZIFY",
+                                "END_DEFUZZIFY",
+                                "END_RULEBLOCK",
+                                "END_VAR",
+                            ]
+                            .iter()
+                            .any(|k| i.text(*t).eq_ignore_ascii_case(k)))
+                })
+                .unwrap_or(false);
+            if at_boundary {
+                e.notes.push(crate::diagnostic::Note {
+                    message: format!("{what} is still open"),
+                    span: Some(opened),
+                });
+            }
+            e
+        })
+    })
+}
+
+fn file(i: Tokens<'_>) -> R<'_, File> {
+    let mut blocks = Vec::new();
+    let mut i = i;
+    loop {
+        if i.peek().kind == TokenKind::Eof {
+            if blocks.is_empty() {
+                return fail(PErr::expected(&i, "FUNCTION_BLOCK"));
+            }
+            return Ok((i, File { blocks }));
+        }
+        match function_block(i) {
+            Ok((r, fb)) => {
+                if !blocks.is_empty() {
+                    extension(&i, fb.keyword, "more than one FUNCTION_BLOCK per file")?;
+                }
+                blocks.push(fb);
+                i = r;
+            }
+            Err(Err::Error(e)) => {
+                let mut e = e;
+                e.expected = if blocks.is_empty() {
+                    vec!["FUNCTION_BLOCK"]
+                } else {
+                    vec!["FUNCTION_BLOCK", "end of file"]
+                };
+                return fail(e);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
+    let (i, kwsp) = kw("FUNCTION_BLOCK")(i)?;
+    let (mut i, mut name) = opt(ident).parse(i)?;
+    if name.is_none() {
+        extension(&i, kwsp, "a FUNCTION_BLOCK without a name")?;
+    }
+    // fuzzylite writes engine names such as `simple-dimmer`
+    while let Some(n) = name.as_mut() {
+        let (dash, next) = (i.peek(), i.peek2());
+        if strict(&i) || dash.kind != TokenKind::Minus || next.kind != TokenKind::Ident
+            || dash.span.start != n.span.end || next.span.start != dash.span.end
+        {
+            break;
+        }
+        n.name = format!("{}-{}", n.name, i.text(next));
+        n.span = n.span.to(next.span);
+        i = i.advance().advance();
+    }
+    let what = match &name {
+        Some(n) => format!("FUNCTION_BLOCK `{}`", n.name),
+        None => "FUNCTION_BLOCK".to_string(),
+    };
+    let r = items(
+        i,
+        "END_FUNCTION_BLOCK",
+        &["VAR_INPUT", "VAR_OUTPUT", "VAR", "FUZZIFY", "DEFUZZIFY", "RULEBLOCK", "OPTIONS"],
+        fb_item,
+    );
+    let (i, (items, end)) = in_block(r, &i, what, kwsp)?;
+    Ok((
+        i,
+        FunctionBlock {
+            name,
+            items,
+            span: kwsp.to(end),
+            keyword: kwsp,
+        },
+    ))
+}
+
+fn fb_item(i: Tokens<'_>) -> R<'_, FbItem> {
+    alt((
+        |i| var_section(i, "VAR_INPUT", VarKind::Input),
+        |i| var_section(i, "VAR_OUTPUT", VarKind::Output),
+        |i| var_section(i, "VAR", VarKind::Local),
+        |i| fuzzify(i).map(|(r, b)| (r, FbItem::Fuzzify(b))),
+        |i| defuzzify(i).map(|(r, b)| (r, FbItem::Defuzzify(b))),
+        |i| rule_block(i).map(|(r, b)| (r, FbItem::RuleBlock(b))),
+        options,
+    ))
+    .parse(i)
+}
+
+fn options(i: Tokens<'_>) -> R<'_, FbItem> {
+    let (j, start) = alt((kw("OPTIONS"), kw("OPTION"))).parse(i)?;
+    let plural = is_kw(&i, "OPTIONS");
+    let end = if plural { "END_OPTIONS" } else { "END_OPTION" };
+    let mut j = j;
+    loop {
+        let t = j.peek();
+        if t.kind == TokenKind::Eof {
+            let mut e = PErr::expected(&j, end);
+            e.notes.push(crate::diagnostic::Note {
+                message: "the OPTIONS block is still open".into(),
+                span: Some(start),
+            });
+            return fail(e);
+        }
+        if is_kw(&j, "END_OPTIONS") || is_kw(&j, "END_OPTION") {
+            return Ok((j.advance(), FbItem::Options(start.to(t.span))));
+        }
+        j = j.advance();
+    }
+}
+
+fn var_section<'a>(i: Tokens<'a>, k: &'static str, kind: VarKind) -> R<'a, FbItem> {
+    let (i, start) = kw(k)(i)?;
+    let r = items(i, "END_VAR", &["variable declaration"], var_decl);
+    let (i, (decls, end)) = in_block(r, &i, format!("the {k} section"), start)?;
+    Ok((
+        i,
+        FbItem::Vars(VarSection {
+            kind,
+            decls,
+            span: start.to(end),
+        }),
+    ))
+}
+
+fn var_decl(i: Tokens<'_>) -> R<'_, VarDecl> {
+    let start = i.peek().span;
+    let (mut i, first) = ident(i)?;
+    let mut names = vec![first];
+    while i.peek().kind == TokenKind::Comma {
+        let (r, n) = cut(ident).parse(i.advance())?;
+        names.push(n);
+        i = r;
+    }
+    let (i, _) = cut(colon).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["`,` or `:`"];
+            e
+        })
+    })?;
+    let (i, ty) = cut(word).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["a data type (REAL)"];
+            e
+        })
+    })?;
+    let (i, init) = opt(preceded(assign, cut(value))).parse(i)?;
+    let (i, end) = cut(semi).parse(i)?;
+    let (i, range) = if is_kw(&i, "RANGE") {
+        extension(&i, i.peek().span, "RANGE after a variable declaration")?;
+        let (i, r) = range(i)?;
+        (i, Some(r))
+    } else {
+        (i, None)
+    };
+    Ok((
+        i,
+        VarDecl {
+            names,
+            ty,
+            init,
+            range,
+            span: span_from(start, &i, end),
+        },
+    ))
+}
+
+fn range(i: Tokens<'_>) -> R<'_, RangeDecl> {
+    let (i, start) = kw("RANGE")(i)?;
+    let (i, _) = cut(assign).parse(i)?;
+    let (i, _) = cut(punct(TokenKind::LParen, "`(`")).parse(i)?;
+    let (i, lo) = cut(value).parse(i)?;
+    let (i, _) = cut(punct(TokenKind::DotDot, "`..`")).parse(i)?;
+    let (i, hi) = cut(value).parse(i)?;
+    let (i, _) = cut(punct(TokenKind::RParen, "`)`")).parse(i)?;
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((
+        i,
+        RangeDecl {
+            lo,
+            hi,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn algorithm_item<'a>(
+    i: Tokens<'a>,
+    k: &'static str,
+) -> R<'a, (Ident, Span)> {
+    let (i, start) = kw(k)(i)?;
+    let (i, _) = cut(colon).parse(i)?;
+    let (i, alg) = cut(word).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["an algorithm name"];
+            e
+        })
+    })?;
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((i, (alg, start.to(end))))
+}
+
+fn enabled(i: Tokens<'_>) -> R<'_, (bool, Span)> {
+    let (i, start) = kw("ENABLED")(i)?;
+    extension(&i, start, "ENABLED")?;
+    let (i, _) = cut(colon).parse(i)?;
+    let (i, v) = cut(alt((
+        |i| kw("TRUE")(i).map(|(r, _)| (r, true)),
+        |i| kw("FALSE")(i).map(|(r, _)| (r, false)),
+    )))
+    .parse(i)?;
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((i, (v, start.to(end))))
+}
+
+fn term(i: Tokens<'_>) -> R<'_, TermDecl> {
+    let (i, start) = kw("TERM")(i)?;
+    let (i, name) = cut(ident).parse(i)?;
+    let (i, _) = cut(assign).parse(i)?;
+    let (i, mf) = cut(membership).parse(i)?;
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((
+        i,
+        TermDecl {
+            name,
+            mf,
+            span: start.to(end),
+        },
+    ))
+}
+
+/// Shape keywords: jFuzzyLogic functions and fuzzylite class names.
+pub const SHAPES: &[&str] = &[
+    "TRIAN",
+    "TRAPE",
+    "GAUSS",
+    "GAUSS2",
+    "GBELL",
+    "SIGM",
+    "DSIGM",
+    "COSINE",
+    "SINGLETONS",
+    "Bell",
+    "Binary",
+    "Concave",
+    "Constant",
+    "Cosine",
+    "Discrete",
+    "Gaussian",
+    "GaussianProduct",
+    "Linear",
+    "PiShape",
+    "Ramp",
+    "Rectangle",
+    "SShape",
+    "Sigmoid",
+    "SigmoidDifference",
+    "SigmoidProduct",
+    "Spike",
+    "Trapezoid",
+    "Triangle",
+    "ZShape",
+    "Function",
+];
+
+fn point(i: Tokens<'_>) -> R<'_, Point> {
+    let (i, start) = punct(TokenKind::LParen, "`(`")(i)?;
+    let (i, x) = cut(value).parse(i)?;
+    let (i, _) = cut(punct(TokenKind::Comma, "`,`")).parse(i)?;
+    let (i, y) = cut(value).parse(i)?;
+    let (i, end) = cut(punct(TokenKind::RParen, "`)`")).parse(i)?;
+    Ok((
+        i,
+        Point {
+            x,
+            y,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn points(i: Tokens<'_>) -> R<'_, Vec<Point>> {
+    let (mut i, first) = point(i)?;
+    let mut pts = vec![first];
+    loop {
+        let j = if i.peek().kind == TokenKind::Comma && i.peek2().kind == TokenKind::LParen {
+            i.advance()
+        } else {
+            i
+        };
+        if j.peek().kind != TokenKind::LParen {
+            return Ok((i, pts));
+        }
+        let (r, p) = point(j)?;
+        pts.push(p);
+        i = r;
+    }
+}
+
+fn membership(i: Tokens<'_>) -> R<'_, Membership> {
+    let t = i.peek();
+    match t.kind {
+        TokenKind::LParen => {
+            let (i, p) = points(i)?;
+            Ok((i, Membership::Points(p)))
+        }
+        TokenKind::Ident if SHAPES.iter().any(|s| s.eq_ignore_ascii_case(i.text(t))) => {
+            let name = Ident {
+                name: i.text(t).to_string(),
+                span: t.span,
+            };
+            extension(&i, t.span, &format!("the term shape `{}`", name.name))?;
+            let mut j = i.advance();
+            if name.is("Function") {
+                let first = j.peek().span;
+                let mut last = first;
+                while !matches!(j.peek().kind, TokenKind::Semi | TokenKind::Eof) {
+                    last = j.peek().span;
+                    j = j.advance();
+                }
+                let span = first.to(last);
+                let text = i.src.get(span.start()..span.end()).unwrap_or("").to_string();
+                return Ok((j, Membership::Function { text, span }));
+            }
+            let mut args = Vec::new();
+            loop {
+                match j.peek().kind {
+                    TokenKind::Semi | TokenKind::Eof => break,
+                    TokenKind::Comma => j = j.advance(),
+                    TokenKind::LParen => {
+                        let (r, p) = point(j)?;
+                        args.push(p.x);
+                        args.push(p.y);
+                        j = r;
+                    }
+                    _ => {
+                        let (r, v) = value(j).map_err(|e| {
+                            e.map(|mut e| {
+                                e.expected = vec!["a number", "`;`"];
+                                e
+                            })
+                        })?;
+                        args.push(v);
+                        j = r;
+                    }
+                }
+            }
+            Ok((j, Membership::Shape { name, args }))
+        }
+        _ => {
+            let (i, v) = value(i).map_err(|e| {
+                e.map(|mut e| {
+                    e.expected = vec!["a point `(x, y)`", "a number", "a term shape"];
+                    e
+                })
+            })?;
+            Ok((i, Membership::Singleton(v)))
+        }
+    }
+}
+
+fn var_block_item(i: Tokens<'_>, output: bool) -> R<'_, VarItem> {
+    if is_kw(&i, "TERM") {
+        return term(i).map(|(r, t)| (r, VarItem::Term(t)));
+    }
+    if is_kw(&i, "RANGE") {
+        if !output {
+            extension(&i, i.peek().span, "RANGE in FUZZIFY")?;
+        }
+        return range(i).map(|(r, t)| (r, VarItem::Range(t)));
+    }
+    if is_kw(&i, "ENABLED") {
+        return enabled(i).map(|(r, (v, s))| (r, VarItem::Enabled(v, s)));
+    }
+    if output {
+        if is_kw(&i, "METHOD") {
+            return algorithm_item(i, "METHOD").map(|(r, (a, s))| (r, VarItem::Method(a, s)));
+        }
+        if is_kw(&i, "ACCU") {
+            return algorithm_item(i, "ACCU").map(|(r, (a, s))| (r, VarItem::Accu(a, s)));
+        }
+        if is_kw(&i, "DEFAULT") {
+            return default(i).map(|(r, d)| (r, VarItem::Default(d)));
+        }
+    }
+    if is_kw(&i, "LOCK") {
+        return lock(i);
+    }
+    Err(Err::Error(PErr::expected(&i, "item")))
+}
+
+fn default(i: Tokens<'_>) -> R<'_, DefaultDecl> {
+    let (i, start) = kw("DEFAULT")(i)?;
+    let (i, _) = cut(assign).parse(i)?;
+    if is_kw(&i, "NC") {
+        let (i, _) = kw("NC")(i)?;
+        let (i, end) = cut(semi).parse(i)?;
+        return Ok((
+            i,
+            DefaultDecl {
+                value: None,
+                nc: true,
+                span: start.to(end),
+            },
+        ));
+    }
+    let (i, v) = cut(value).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["a number or NC"];
+            e
+        })
+    })?;
+    let (i, nc) = if i.peek().kind == TokenKind::Pipe {
+        extension(&i, i.peek().span, "`DEFAULT := value | NC`")?;
+        let (i, _) = cut(kw("NC")).parse(i.advance())?;
+        (i, true)
+    } else {
+        (i, false)
+    };
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((
+        i,
+        DefaultDecl {
+            value: Some(v),
+            nc,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn lock(i: Tokens<'_>) -> R<'_, VarItem> {
+    let (i, start) = kw("LOCK")(i)?;
+    extension(&i, start, "LOCK")?;
+    let (i, _) = cut(colon).parse(i)?;
+    let (mut i, first) = cut(word).parse(i)?;
+    let mut v = vec![first];
+    while i.peek().kind == TokenKind::Pipe {
+        let (r, w) = cut(word).parse(i.advance())?;
+        v.push(w);
+        i = r;
+    }
+    let (i, end) = cut(semi).parse(i)?;
+    Ok((i, VarItem::Lock(v, start.to(end))))
+}
+
+fn fuzzify(i: Tokens<'_>) -> R<'_, FuzzifyBlock> {
+    let (i, start) = kw("FUZZIFY")(i)?;
+    let (i, var) = cut(ident).parse(i)?;
+    let exp: &[&str] = if strict(&i) { &["TERM"] } else { &["TERM", "RANGE"] };
+    let r = items(i, "END_FUZZIFY", exp, |i| var_block_item(i, false));
+    let (i, (items, end)) = in_block(r, &i, format!("FUZZIFY `{}`", var.name), start)?;
+    Ok((
+        i,
+        FuzzifyBlock {
+            var,
+            items,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn defuzzify(i: Tokens<'_>) -> R<'_, DefuzzifyBlock> {
+    let (i, start) = kw("DEFUZZIFY")(i)?;
+    let (i, var) = cut(ident).parse(i)?;
+    let r = items(
+        i,
+        "END_DEFUZZIFY",
+        &["TERM", "METHOD", "DEFAULT", "RANGE", "ACCU"],
+        |i| var_block_item(i, true),
+    );
+    let (i, (items, end)) = in_block(r, &i, format!("DEFUZZIFY `{}`", var.name), start)?;
+    Ok((
+        i,
+        DefuzzifyBlock {
+            var,
+            items,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn rule_block(i: Tokens<'_>) -> R<'_, RuleBlockDecl> {
+    let (i, start) = kw("RULEBLOCK")(i)?;
+    let (i, name) = opt(ident).parse(i)?;
+    if name.is_none() {
+        extension(&i, start, "a RULEBLOCK without a name")?;
+    }
+    let what = match &name {
+        Some(n) => format!("RULEBLOCK `{}`", n.name),
+        None => "the RULEBLOCK".to_string(),
+    };
+    let r = items(
+        i,
+        "END_RULEBLOCK",
+        &["RULE", "AND", "OR", "ACT", "ACCU"],
+        rule_block_item,
+    );
+    let (i, (items, end)) = in_block(r, &i, what, start)?;
+    Ok((
+        i,
+        RuleBlockDecl {
+            name,
+            items,
+            span: start.to(end),
+            keyword: start,
+        },
+    ))
+}
+
+fn rule_block_item(i: Tokens<'_>) -> R<'_, RuleBlockItem> {
+    if is_kw(&i, "RULE") {
+        return rule(i).map(|(r, x)| (r, RuleBlockItem::Rule(x)));
+    }
+    if is_kw(&i, "ENABLED") {
+        return enabled(i).map(|(r, (v, s))| (r, RuleBlockItem::Enabled(v, s)));
+    }
+    for (k, f) in [
+        ("AND", RuleBlockItem::And as fn(Ident, Span) -> RuleBlockItem),
+        ("OR", RuleBlockItem::Or),
+        ("ACT", RuleBlockItem::Act),
+        ("ACCU", RuleBlockItem::Accu),
+    ] {
+        if is_kw(&i, k) {
+            return algorithm_item(i, k).map(|(r, (a, s))| (r, f(a, s)));
+        }
+    }
+    Err(Err::Error(PErr::expected(&i, "item")))
+}
+
+fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
+    let (i, start) = kw("RULE")(i)?;
+    let t = i.peek();
+    let (i, label) = match t.kind {
+        TokenKind::Number { integer: true, .. } => (
+            i.advance(),
+            Some(Ident {
+                name: i.text(t).to_string(),
+                span: t.span,
+            }),
+        ),
+        TokenKind::Ident if !is_keyword(i.text(t), i.dialect) => {
+            extension(&i, t.span, "a rule label that is not an integer")?;
+            (
+                i.advance(),
+                Some(Ident {
+                    name: i.text(t).to_string(),
+                    span: t.span,
+                }),
+            )
+        }
+        _ => return fail(PErr::expected(&i, "a rule number")),
+    };
+    let (i, _) = cut(colon).parse(i)?;
+    let (i, _) = cut(kw("IF")).parse(i)?;
+    let (i, condition) = cond(i, 0)?;
+    let (i, _) = cut(kw("THEN")).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["AND", "OR", "THEN"];
+            e
+        })
+    })?;
+    let (mut i, first) = subconclusion(i)?;
+    let mut conclusions = vec![first];
+    let mut weight = None;
+    loop {
+        if i.peek().kind == TokenKind::Comma {
+            let (r, c) = subconclusion(i.advance())?;
+            conclusions.push(c);
+            i = r;
+        } else if is_kw(&i, "AND") {
+            extension(&i, i.peek().span, "AND between subconclusions")?;
+            let (r, c) = subconclusion(i.advance())?;
+            conclusions.push(c);
+            i = r;
+        } else if is_kw(&i, "WITH") {
+            // a WITH that ends the rule weighs the rule (CD1 grammar); a WITH followed by
+            // `,` weighs its subconclusion (CD1 5.2.4 text)
+            let (r, w) = preceded(kw("WITH"), cut(value)).parse(i)?;
+            let next_is_sub = r.peek().kind == TokenKind::Comma || is_kw(&r, "AND");
+            let last = conclusions.last_mut();
+            match last {
+                Some(c) if next_is_sub || (weight.is_none() && is_kw(&r, "WITH")) => {
+                    if c.weight.is_some() {
+                        return fail(PErr::custom(w.span(), "this subconclusion already has a weight"));
+                    }
+                    c.weight = Some(w);
+                }
+                _ => {
+                    if weight.is_some() {
+                        return fail(PErr::custom(w.span(), "this rule already has a weight"));
+                    }
+                    weight = Some(w);
+                }
+            }
+            i = r;
+        } else {
+            break;
+        }
+    }
+    let (i, end) = if strict(&i) {
+        cut(semi).parse(i).map_err(|e| {
+            e.map(|mut e| {
+                e.expected = vec!["`,`", "WITH", "`;`"];
+                e
+            })
+        })?
+    } else {
+        match opt(semi).parse(i)? {
+            (i, Some(s)) => (i, s),
+            (i, None) => {
+                // fuzzylite writes rules without `;`: the rule ends where the next item starts
+                if !(is_kw(&i, "RULE")
+                    || is_kw(&i, "END_RULEBLOCK")
+                    || ["AND", "OR", "ACT", "ACCU", "ENABLED"].iter().any(|k| is_kw(&i, k)))
+                {
+                    let mut e = PErr::expected(&i, "`;`");
+                    e.expected = vec!["`,`", "WITH", "`;`"];
+                    return fail(e);
+                }
+                let last = conclusions.last().map_or(start, |c| c.span);
+                (i, weight.as_ref().map_or(last, |w| w.span()))
+            }
+        }
+    };
+    Ok((
+        i,
+        RuleDecl {
+            label,
+            condition,
+            conclusions,
+            weight,
+            span: start.to(end),
+        },
+    ))
+}
+
+fn is_hedge(i: &Tokens<'_>) -> bool {
+    let t = i.peek();
+    t.kind == TokenKind::Ident && HEDGES.iter().any(|h| i.text(t).eq_ignore_ascii_case(h))
+}
+
+/// `[hedges] t` after `v IS`; returns (hedges, term). A hedge word followed by another
+/// word is a hedge; the last word is the term (so `x IS any` names the term or hedge `any`,
+/// which lowering resolves).
+fn hedged_term(mut i: Tokens<'_>) -> R<'_, (Vec<Ident>, Ident)> {
+    let mut hedges: Vec<Ident> = Vec::new();
+    while is_hedge(&i)
+        && i.peek2().kind == TokenKind::Ident
+        && (!is_keyword(i.text(i.peek2()), i.dialect) || i.text(i.peek2()).eq_ignore_ascii_case("NOT"))
+    {
+        let t = i.peek();
+        let h = Ident {
+            name: i.text(t).to_string(),
+            span: t.span,
+        };
+        if !h.is("not") || !hedges.is_empty() {
+            extension(&i, t.span, "a hedge")?;
+        }
+        if hedges.len() >= MAX_DEPTH {
+            return fail(PErr::custom(t.span, "too many hedges"));
+        }
+        hedges.push(h);
+        i = i.advance();
+    }
+    let (i, t) = cut(ident).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["a term name"];
+            e
+        })
+    })?;
+    Ok((i, (hedges, t)))
+}
+
+fn subconclusion(i: Tokens<'_>) -> R<'_, Subconclusion> {
+    let (i, var) = cut(ident).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["an output variable"];
+            e
+        })
+    })?;
+    if is_kw(&i, "IS") {
+        let (i, _) = kw("IS")(i)?;
+        let (i, (hedges, term)) = hedged_term(i)?;
+        return Ok((
+            i,
+            Subconclusion {
+                span: var.span.to(term.span),
+                var,
+                hedges,
+                term: Some(term),
+                weight: None,
+            },
+        ));
+    }
+    Ok((
+        i,
+        Subconclusion {
+            span: var.span,
+            var,
+            hedges: Vec::new(),
+            term: None,
+            weight: None,
+        },
+    ))
+}
+
+fn depth_error(span: Span) -> Err<PErr> {
+    Err::Failure(PErr::custom(
+        span,
+        format!("condition nested deeper than {MAX_DEPTH} levels (parentheses and NOT)"),
+    ))
+}
+
+/// A condition; AND binds tighter than OR, except in the jFuzzyLogic dialect, where both
+/// have equal priority and group left to right (as jFuzzyLogic's grammar does).
+fn cond(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+    if depth > MAX_DEPTH {
+        return Err(depth_error(i.peek().span));
+    }
+    if i.dialect == Dialect::JFuzzyLogic {
+        return cond_left_to_right(i, depth);
+    }
+    let (mut i, first) = and_expr(i, depth)?;
+    let mut parts = vec![first];
+    while is_kw(&i, "OR") {
+        let (r, c) = and_expr(i.advance(), depth)?;
+        parts.push(c);
+        i = r;
+    }
+    Ok((i, join(parts, CondKind::Or)))
+}
+
+fn join(mut parts: Vec<Cond>, f: fn(Vec<Cond>) -> CondKind) -> Cond {
+    if parts.len() == 1 {
+        return parts.remove(0);
+    }
+    let span = parts[0].span.to(parts[parts.len() - 1].span);
+    Cond {
+        kind: f(parts),
+        span,
+    }
+}
+
+fn and_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+    let (mut i, first) = not_expr(i, depth)?;
+    let mut parts = vec![first];
+    while is_kw(&i, "AND") {
+        let (r, c) = not_expr(i.advance(), depth)?;
+        parts.push(c);
+        i = r;
+    }
+    Ok((i, join(parts, CondKind::And)))
+}
+
+fn cond_left_to_right(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+    let (mut i, mut acc) = not_expr(i, depth)?;
+    let mut nest = 0usize;
+    loop {
+        let is_and = is_kw(&i, "AND");
+        if !is_and && !is_kw(&i, "OR") {
+            return Ok((i, acc));
+        }
+        let (r, c) = not_expr(i.advance(), depth)?;
+        i = r;
+        let span = acc.span.to(c.span);
+        acc = match (acc.kind, is_and) {
+            (CondKind::And(mut v), true) => {
+                v.push(c);
+                Cond { kind: CondKind::And(v), span }
+            }
+            (CondKind::Or(mut v), false) => {
+                v.push(c);
+                Cond { kind: CondKind::Or(v), span }
+            }
+            (k, and) => {
+                nest += 1;
+                if depth + nest > MAX_DEPTH {
+                    return Err(depth_error(span));
+                }
+                let prev = Cond { kind: k, span: acc.span };
+                let v = vec![prev, c];
+                Cond {
+                    kind: if and { CondKind::And(v) } else { CondKind::Or(v) },
+                    span,
+                }
+            }
+        };
+    }
+}
+
+fn not_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+    if depth > MAX_DEPTH {
+        return Err(depth_error(i.peek().span));
+    }
+    if is_kw(&i, "NOT") {
+        let start = i.peek().span;
+        let (i, c) = not_expr(i.advance(), depth + 1)?;
+        let span = start.to(c.span);
+        return Ok((
+            i,
+            Cond {
+                kind: CondKind::Not(Box::new(c)),
+                span,
+            },
+        ));
+    }
+    primary(i, depth)
+}
+
+fn primary(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+    if i.peek().kind == TokenKind::LParen {
+        let start = i.peek().span;
+        let (i, mut c) = cond(i.advance(), depth + 1)?;
+        let (i, end) = cut(punct(TokenKind::RParen, "`)`")).parse(i).map_err(|e| {
+            e.map(|mut e| {
+                e.expected = vec!["AND", "OR", "`)`"];
+                e
+            })
+        })?;
+        c.span = start.to(end);
+        return Ok((i, c));
+    }
+    let (i, var) = cut(ident).parse(i).map_err(|e| {
+        e.map(|mut e| {
+            e.expected = vec!["a variable", "NOT", "`(`"];
+            e
+        })
+    })?;
+    if is_kw(&i, "IS") {
+        let (i, _) = kw("IS")(i)?;
+        let (i, (hedges, term)) = hedged_term(i)?;
+        let span = var.span.to(term.span);
+        return Ok((
+            i,
+            Cond {
+                kind: CondKind::Is {
+                    var,
+                    hedges,
+                    term,
+                },
+                span,
+            },
+        ));
+    }
+    let span = var.span;
+    Ok((
+        i,
+        Cond {
+            kind: CondKind::Var(var),
+            span,
+        },
+    ))
+}
+
