@@ -24,7 +24,11 @@ pub fn lint(b: &LoweredBlock, _file: &File, out: &mut Vec<Diagnostic>) {
     unused(b, out);
     duplicates(b, out);
     let rules: usize = def.rule_blocks.iter().map(|r| r.rules.len()).sum();
-    if rules <= EVAL_LINT_MAX_RULES {
+    // inputs without a range have no sensible sample value; when they feed term parameters,
+    // weights or degrees, sampling the others would report nonsense
+    let used = used_set(def);
+    let unsampled = def.inputs.iter().any(|v| v.range.is_none() && used.contains_key(&(v.name.clone(), None)));
+    if rules <= EVAL_LINT_MAX_RULES && !unsampled {
         if let Ok(engine) = fuzzy::Engine::new(def.clone()) {
             coverage(b, &engine, out);
             no_rule_fires(b, &engine, out);

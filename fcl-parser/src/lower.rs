@@ -931,7 +931,7 @@ fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl) -> Option<Rule> {
             cx.err(
                 Diagnostic::warning(w.span(), "this WITH applies to the whole rule")
                     .with_label("a trailing WITH weighs every subconclusion (CD1 grammar)")
-                    .with_note("to weigh only the last subconclusion, write its WITH before a `,`-separated list ends, or give each one its own"),
+                    .with_note("to weigh only the last subconclusion, follow its WITH with the rule's: `... WITH 0.5 WITH 1;`"),
             );
         }
     }
@@ -1155,7 +1155,7 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
     })
 }
 
-const TNORM_NAMES: &str = "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: AlgebraicProduct names HPROD, DPROD, EPROD, NMIN)";
+const TNORM_NAMES: &str = "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: HPROD, DPROD, EPROD, NMIN)";
 const SNORM_NAMES: &str = "MAX, ASUM, BSUM, NSUM, PROBOR, SUM, DMAX, NIPMAX, EINSTEIN, HAMACHER (fuzzylite: ESUM, DSUM, HSUM, NMAX)";
 
 fn unknown_alg(a: &Ident, what: &str, valid: &str) -> Diagnostic {

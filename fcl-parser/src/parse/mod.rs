@@ -94,7 +94,7 @@ pub fn parse_tokens(toks: &[Token], src: &str, dialect: Dialect) -> Result<File,
 
 fn to_diagnostic(e: PErr) -> Diagnostic {
     let mut d = Diagnostic::error(e.span, e.text());
-    if e.message.is_none() && !e.expected.is_empty() {
+    if e.message.is_none() && e.expected.len() == 1 {
         d = d.with_label(format!("expected {}", e.expected[0]));
     }
     d.notes = e.notes;
@@ -284,6 +284,13 @@ fn items<'a, T>(
                 e.message = None;
                 e.expected = expected.to_vec();
                 e.expected.push(end);
+                let t = i.peek();
+                if t.kind == TokenKind::Ident && is_keyword(i.text(t), i.dialect) && expected.contains(&"variable declaration") {
+                    e.notes.push(crate::diagnostic::Note {
+                        message: format!("`{}` is a reserved FCL keyword and cannot name a variable", i.text(t)),
+                        span: None,
+                    });
+                }
                 return fail(e);
             }
             Err(other) => return Err(other),
@@ -320,7 +327,8 @@ fn in_block<T>(r: Result<T, Err<PErr>>, i: &Tokens<'_>, what: String, opened: Sp
                             .any(|k| i.text(*t).eq_ignore_ascii_case(k)))
                 })
                 .unwrap_or(false);
-            if at_boundary {
+            let already = e.notes.iter().any(|n| n.message.ends_with("is still open"));
+            if at_boundary && !already {
                 e.notes.push(crate::diagnostic::Note {
                     message: format!("{what} is still open"),
                     span: Some(opened),
