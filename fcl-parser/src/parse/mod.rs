@@ -285,7 +285,10 @@ fn items<'a, T>(
                 e.expected = expected.to_vec();
                 e.expected.push(end);
                 let t = i.peek();
-                if t.kind == TokenKind::Ident && is_keyword(i.text(t), i.dialect) && expected.contains(&"variable declaration") {
+                if t.kind == TokenKind::Ident
+                    && KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(i.text(t)))
+                    && expected.contains(&"variable declaration")
+                {
                     e.notes.push(crate::diagnostic::Note {
                         message: format!("`{}` is a reserved FCL keyword and cannot name a variable", i.text(t)),
                         span: None,
