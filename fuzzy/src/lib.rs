@@ -1,1 +1,65 @@
-//! fuzzy crate (work in progress).
+//! A format-agnostic fuzzy inference engine (IEC 61131-7 semantics, fuzzylite and
+//! jFuzzyLogic vocabulary).
+//!
+//! - Describe an engine as plain data ([`EngineDef`]: variables, terms, rule blocks) —
+//!   in code with the builder methods, from FCL with the `fcl-parser` crate, or from JSON
+//!   through serde.
+//! - [`Engine::new`] validates it once, with typed [`Error`]s, and resolves every name
+//!   to an index.
+//! - An [`Evaluator`] evaluates it without allocating; outputs whose accumulated set is
+//!   piecewise linear (point lists, triangles, trapezoids, rectangles, ramps; MIN or PROD
+//!   activation; MAX or sum accumulation) are defuzzified exactly in closed form, others
+//!   with the midpoint rule at [`OutputVariable::resolution`].
+//!
+//! ```
+//! use fuzzy::*;
+//!
+//! let engine = EngineDef::new("tipper")
+//!     .input(InputVariable::new("service", 0.0, 10.0)
+//!         .term("poor", Shape::trapezoid(0.0, 0.0, 2.0, 5.0))
+//!         .term("good", Shape::triangle(2.0, 5.0, 8.0))
+//!         .term("excellent", Shape::trapezoid(5.0, 8.0, 10.0, 10.0)))
+//!     .output(OutputVariable::new("tip", 0.0, 30.0)
+//!         .term("cheap", Shape::triangle(0.0, 5.0, 10.0))
+//!         .term("average", Shape::triangle(10.0, 15.0, 20.0))
+//!         .term("generous", Shape::triangle(20.0, 25.0, 30.0))
+//!         .defuzzifier(Defuzzifier::Centroid)
+//!         .default_value(15.0))
+//!     .rule_block(RuleBlock::new("rules")
+//!         .rule(Rule::new(Expr::is("service", "poor"), "tip", "cheap"))
+//!         .rule(Rule::new(Expr::is("service", "good"), "tip", "average"))
+//!         .rule(Rule::new(Expr::is("service", "excellent"), "tip", "generous")))
+//!     .build()?;
+//!
+//! let mut ev = engine.evaluator();
+//! let mut tip = [0.0];
+//! ev.evaluate(&[5.0], &mut tip)?;
+//! assert!((tip[0] - 15.0).abs() < 1e-12); // only "good" fires: symmetric about 15
+//! assert_eq!(ev.fired_rules().count(), 1);
+//!
+//! // Bad input is a typed error, never a silent NaN.
+//! assert!(matches!(ev.evaluate(&[f64::NAN], &mut tip), Err(Error::NonFiniteInput { .. })));
+//! # Ok::<(), fuzzy::Error>(())
+//! ```
+
+// Tests may unwrap: a panic there is a failing test, not a user-facing crash.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
+
+mod defuzzify;
+mod engine;
+mod error;
+mod eval;
+mod hedge;
+mod norm;
+mod rule;
+mod term;
+mod variable;
+
+pub use engine::{Engine, EngineDef, InputId, OutputId, TermId, MAX_EXPR_DEPTH};
+pub use error::{Error, EvalError, RuleLoc, RulePart};
+pub use eval::Evaluator;
+pub use hedge::Hedge;
+pub use norm::{Activation, SNorm, TNorm};
+pub use rule::{Conclusion, Expr, Rule, RuleBlock};
+pub use term::{Param, Shape, TermDef};
+pub use variable::{Defuzzifier, InputVariable, OutputVariable, DEFAULT_RESOLUTION};

@@ -1,0 +1,616 @@
+//! Defuzzification: exact closed forms for piecewise-linear sets, the midpoint rule for
+//! smooth ones, weighted averages for singletons.
+//!
+//! # Exact method
+//! Each activated term is piecewise linear: a term's vertices (flat continuation outside
+//! them) either scaled by the degree (PROD) or clipped at it (MIN). The accumulated set
+//! is built on the merged breakpoints of all activated terms, split further where a
+//! clipped term crosses its degree; on every resulting sub-interval each activated term
+//! is linear, and the accumulation is either the upper envelope of those lines (MAX,
+//! split at their crossings) or their sum (sum types, split where a bounded sum reaches
+//! 1). The result is a list of linear pieces on which the area and first moment integrate
+//! exactly, the bisector solves a quadratic on one piece, and the supremum sits at a
+//! piece end. NSUM's global normalisation is a constant factor that cancels in every
+//! defuzzifier, so it is not applied.
+//!
+//! With MAX accumulation, degrees are first aggregated per output term and activation
+//! operator (`max(min(a, μ), min(b, μ)) = min(max(a, b), μ)`, and the same for PROD), so
+//! the envelope has at most two sources per term. With sum types and PROD, degrees are
+//! summed per term (`Σ aₖ·μ = (Σ aₖ)·μ`); MIN activations with a sum stay separate.
+
+use crate::engine::{CBlock, Plan};
+use crate::hedge::Hedge;
+use crate::norm::{SNorm, TNorm};
+use crate::term::{Kind, Mf};
+use crate::variable::Defuzzifier;
+
+/// One activation of an output term by a rule's subconclusion.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Act {
+    /// Term index within the output.
+    pub term: u32,
+    pub act: TNorm,
+    pub degree: f64,
+    /// Block, rule and subconclusion (for conclusion hedges).
+    pub block: u32,
+    pub rule: u32,
+    pub concl: u32,
+}
+
+/// A linear piece `(x0, y0)`–`(x1, y1)` of the accumulated set, `x0 < x1`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Piece {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Src {
+    term: usize,
+    /// MIN activation (clip at `d`); otherwise scale by `d`.
+    clip: bool,
+    d: f64,
+    cursor: usize,
+    /// Line values at the ends of the current elementary interval.
+    l: f64,
+    r: f64,
+}
+
+/// Preallocated scratch memory for defuzzification.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    srcs: Vec<Src>,
+    xs: Vec<f64>,
+    splits: Vec<f64>,
+    ga: Vec<f64>,
+    gb: Vec<f64>,
+    pieces: Vec<Piece>,
+    slot_min: Vec<f64>,
+    slot_prod: Vec<f64>,
+    samples: Vec<f64>,
+    spikes: Vec<f64>,
+}
+
+impl Scratch {
+    /// Reserves room for an output with these characteristics, so that no evaluation
+    /// allocates.
+    pub fn reserve(
+        &mut self,
+        n_terms: usize,
+        max_vertices: usize,
+        n_conclusions: usize,
+        resolution: usize,
+        spikes: usize,
+    ) {
+        let n_src = n_conclusions + 2 * n_terms;
+        let xs = 2 + n_src * max_vertices;
+        let splits = n_src + 1;
+        let sub = xs + n_src * (max_vertices + 2);
+        let pieces = sub * 2 * n_src.min(2 * n_terms + 1).max(2);
+        grow(&mut self.srcs, n_src);
+        grow(&mut self.xs, xs);
+        grow(&mut self.splits, splits);
+        grow(&mut self.ga, n_src);
+        grow(&mut self.gb, n_src);
+        grow(&mut self.pieces, pieces);
+        grow(&mut self.slot_min, n_terms);
+        grow(&mut self.slot_prod, n_terms);
+        grow(&mut self.samples, resolution);
+        grow(&mut self.spikes, spikes);
+    }
+}
+
+fn grow<T>(v: &mut Vec<T>, n: usize) {
+    if v.capacity() < n {
+        v.reserve(n - v.len());
+    }
+}
+
+/// Everything a defuzzification needs about one output.
+pub(crate) struct OutputView<'a> {
+    pub plan: Plan,
+    pub defuzzifier: Defuzzifier,
+    pub accumulation: SNorm,
+    pub lo: f64,
+    pub hi: f64,
+    pub resolution: usize,
+    pub terms: &'a [Mf],
+    pub verts: &'a [Vec<(f64, f64)>],
+    /// The rule blocks, for the hedges of subconclusions.
+    pub blocks: &'a [CBlock],
+}
+
+impl OutputView<'_> {
+    /// Hedges of the subconclusion behind an activation.
+    fn hedges(&self, a: &Act) -> &[Hedge] {
+        &self.blocks[a.block as usize].rules[a.rule as usize].conclusions[a.concl as usize].hedges
+    }
+}
+
+/// Defuzzifies; `None` when no rule is active (zero area or zero weight).
+pub(crate) fn defuzzify(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) -> Option<f64> {
+    if acts.is_empty() {
+        return None;
+    }
+    match o.plan {
+        Plan::Weighted => weighted(o, acts, s),
+        Plan::Exact => {
+            build_pieces(o, acts, s);
+            from_pieces(o.defuzzifier, &s.pieces).map(|v| v.clamp(o.lo, o.hi))
+        }
+        Plan::Numeric => numeric(o, acts, s),
+    }
+}
+
+fn weighted(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) -> Option<f64> {
+    // Accumulate per spike: a Singleton term is one spike, Singletons several.
+    s.spikes.clear();
+    let mut start = [0usize; 1];
+    let _ = &mut start;
+    let total: usize = o.terms.iter().map(spike_count).sum();
+    s.spikes.resize(total, 0.0);
+    let nsum = o.accumulation == SNorm::NormalizedSum;
+    for a in acts {
+        let t = a.term as usize;
+        let off: usize = o.terms[..t].iter().map(spike_count).sum();
+        let mf = &o.terms[t];
+        let hedges = o.hedges(a);
+        for j in 0..spike_count(mf) {
+            let y = match mf.kind {
+                Kind::Singletons => mf.pts[j].1,
+                _ => 1.0,
+            };
+            let mut m = if mf.valid { mf.height * y } else { 0.0 };
+            if !hedges.is_empty() {
+                m = Hedge::apply_all(hedges, m);
+            }
+            let v = a.act.apply(a.degree, m);
+            let acc = &mut s.spikes[off + j];
+            *acc = if nsum {
+                *acc + v
+            } else {
+                o.accumulation.apply(*acc, v)
+            };
+        }
+    }
+    let scale = if nsum {
+        1.0 / s.spikes.iter().fold(1.0f64, |m, &v| m.max(v))
+    } else {
+        1.0
+    };
+    let (mut sw, mut swx) = (0.0, 0.0);
+    let mut k = 0;
+    for mf in o.terms {
+        for j in 0..spike_count(mf) {
+            let x = match mf.kind {
+                Kind::Singletons => mf.pts[j].0,
+                _ => mf.p[0],
+            };
+            let w = s.spikes[k] * scale;
+            sw += w;
+            swx += w * x;
+            k += 1;
+        }
+    }
+    if sw <= 0.0 {
+        return None;
+    }
+    Some(match o.defuzzifier {
+        Defuzzifier::WeightedSum => swx,
+        _ => swx / sw,
+    })
+}
+
+fn spike_count(mf: &Mf) -> usize {
+    match mf.kind {
+        Kind::Singletons => mf.pts.len(),
+        _ => 1,
+    }
+}
+
+/// Gathers the sources (activated terms) of an exact output into `s.srcs`.
+fn gather(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
+    s.srcs.clear();
+    let n = o.terms.len();
+    let aggregate_min = o.accumulation == SNorm::Max;
+    s.slot_min.clear();
+    s.slot_min.resize(n, 0.0);
+    s.slot_prod.clear();
+    s.slot_prod.resize(n, 0.0);
+    for a in acts {
+        let t = a.term as usize;
+        let clip = a.act == TNorm::Min;
+        // Clipping at or above the term's height changes nothing: scale by 1 instead,
+        // which needs no crossing points.
+        let (clip, d) = if clip && a.degree >= o.terms[t].height {
+            (false, 1.0)
+        } else {
+            (clip, a.degree)
+        };
+        if aggregate_min {
+            let slot = if clip {
+                &mut s.slot_min[t]
+            } else {
+                &mut s.slot_prod[t]
+            };
+            *slot = slot.max(d);
+        } else if clip {
+            s.srcs.push(Src {
+                term: t,
+                clip: true,
+                d,
+                cursor: 0,
+                l: 0.0,
+                r: 0.0,
+            });
+        } else {
+            s.slot_prod[t] += d;
+        }
+    }
+    for t in 0..n {
+        let (dm, dp) = (s.slot_min[t], s.slot_prod[t]);
+        // Both kinds of one term are kept: neither dominates the other pointwise
+        // (a clip is higher near the feet, a scaling by more than the clip near the top).
+        for (clip, d) in [(true, dm), (false, dp)] {
+            if d > 0.0 {
+                s.srcs.push(Src {
+                    term: t,
+                    clip,
+                    d,
+                    cursor: 0,
+                    l: 0.0,
+                    r: 0.0,
+                });
+            }
+        }
+    }
+}
+
+#[inline]
+fn push_piece(pieces: &mut Vec<Piece>, x0: f64, y0: f64, x1: f64, y1: f64) {
+    if x1 > x0 && (y0 > 0.0 || y1 > 0.0) {
+        pieces.push(Piece { x0, y0, x1, y1 });
+    }
+}
+
+/// Builds the linear pieces of the accumulated set over `[lo, hi]` into `s.pieces`.
+fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
+    gather(o, acts, s);
+    s.pieces.clear();
+    let (lo, hi) = (o.lo, o.hi);
+    s.xs.clear();
+    s.xs.push(lo);
+    s.xs.push(hi);
+    for src in &s.srcs {
+        for &(x, _) in &o.verts[src.term] {
+            if x > lo && x < hi {
+                s.xs.push(x);
+            }
+        }
+    }
+    s.xs.sort_unstable_by(f64::total_cmp);
+    s.xs.dedup();
+    let max_acc = o.accumulation == SNorm::Max;
+    let bounded = o.accumulation == SNorm::BoundedSum;
+    for w in 0..s.xs.len() - 1 {
+        let (xl, xr) = (s.xs[w], s.xs[w + 1]);
+        // Line of every source on (xl, xr), before activation.
+        let mut any = false;
+        for src in s.srcs.iter_mut() {
+            let v = &o.verts[src.term];
+            while src.cursor < v.len() && v[src.cursor].0 <= xl {
+                src.cursor += 1;
+            }
+            let (l, r) = if v.is_empty() {
+                (0.0, 0.0)
+            } else if src.cursor == 0 {
+                (v[0].1, v[0].1)
+            } else if src.cursor == v.len() {
+                let y = v[v.len() - 1].1;
+                (y, y)
+            } else {
+                let (x0, y0) = v[src.cursor - 1];
+                let (x1, y1) = v[src.cursor];
+                let k = (y1 - y0) / (x1 - x0);
+                (y0 + k * (xl - x0), y0 + k * (xr - x0))
+            };
+            src.l = l;
+            src.r = r;
+            any |= l > 0.0 || r > 0.0;
+        }
+        if !any {
+            continue;
+        }
+        // Split where a clipped line crosses its degree.
+        s.splits.clear();
+        for src in &s.srcs {
+            if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
+                let t = (src.d - src.l) / (src.r - src.l);
+                s.splits.push(xl + t * (xr - xl));
+            }
+        }
+        if s.splits.len() > 1 {
+            s.splits.sort_unstable_by(f64::total_cmp);
+        }
+        let n_sub = s.splits.len() + 1;
+        let inv = 1.0 / (xr - xl);
+        for k in 0..n_sub {
+            let a = if k == 0 { xl } else { s.splits[k - 1] };
+            let b = if k == n_sub - 1 { xr } else { s.splits[k] };
+            if b <= a {
+                continue;
+            }
+            let (ta, tb) = ((a - xl) * inv, (b - xl) * inv);
+            s.ga.clear();
+            s.gb.clear();
+            for src in &s.srcs {
+                let la = src.l + (src.r - src.l) * ta;
+                let lb = src.l + (src.r - src.l) * tb;
+                let (va, vb) = if src.clip {
+                    (la.min(src.d), lb.min(src.d))
+                } else {
+                    (la * src.d, lb * src.d)
+                };
+                s.ga.push(va);
+                s.gb.push(vb);
+            }
+            if max_acc {
+                envelope(&s.ga, &s.gb, a, b, &mut s.pieces);
+            } else {
+                let ya: f64 = s.ga.iter().sum();
+                let yb: f64 = s.gb.iter().sum();
+                if bounded && (ya - 1.0) * (yb - 1.0) < 0.0 {
+                    let t = (1.0 - ya) / (yb - ya);
+                    let xm = a + t * (b - a);
+                    push_piece(&mut s.pieces, a, ya.min(1.0), xm, 1.0);
+                    push_piece(&mut s.pieces, xm, 1.0, b, yb.min(1.0));
+                } else if bounded {
+                    push_piece(&mut s.pieces, a, ya.min(1.0), b, yb.min(1.0));
+                } else {
+                    push_piece(&mut s.pieces, a, ya, b, yb);
+                }
+            }
+        }
+    }
+}
+
+/// Upper envelope of lines given by their values at `a` and `b`.
+fn envelope(ga: &[f64], gb: &[f64], a: f64, b: f64, pieces: &mut Vec<Piece>) {
+    let n = ga.len();
+    // Start with the highest line at `a`, ties to the steeper one.
+    let mut cur = 0;
+    for i in 1..n {
+        let better = ga[i] > ga[cur] || (ga[i] == ga[cur] && gb[i] - ga[i] > gb[cur] - ga[cur]);
+        if better {
+            cur = i;
+        }
+    }
+    let mut t0 = 0.0;
+    let w = b - a;
+    loop {
+        let sc = gb[cur] - ga[cur];
+        let mut best = 1.0;
+        let mut next = usize::MAX;
+        for i in 0..n {
+            if i == cur {
+                continue;
+            }
+            let si = gb[i] - ga[i];
+            let ds = si - sc;
+            if ds > 0.0 {
+                let t = (ga[cur] - ga[i]) / ds;
+                if t > t0
+                    && (t < best || (t == best && next != usize::MAX && si > gb[next] - ga[next]))
+                {
+                    best = t;
+                    next = i;
+                }
+            }
+        }
+        let y0 = ga[cur] + sc * t0;
+        let y1 = ga[cur] + sc * best;
+        push_piece(pieces, a + t0 * w, y0, a + best * w, y1);
+        if next == usize::MAX || best >= 1.0 {
+            break;
+        }
+        cur = next;
+        t0 = best;
+    }
+}
+
+/// Defuzzifies a list of linear pieces in increasing x.
+pub(crate) fn from_pieces(d: Defuzzifier, pieces: &[Piece]) -> Option<f64> {
+    match d {
+        Defuzzifier::Centroid => {
+            let (mut area, mut moment) = (0.0, 0.0);
+            for p in pieces {
+                let w = p.x1 - p.x0;
+                area += w * (p.y0 + p.y1);
+                moment += w * (p.y0 * (2.0 * p.x0 + p.x1) + p.y1 * (p.x0 + 2.0 * p.x1));
+            }
+            // area is twice the area, moment six times the moment
+            (area > 0.0).then(|| moment / (3.0 * area))
+        }
+        Defuzzifier::Bisector => {
+            let area: f64 = pieces
+                .iter()
+                .map(|p| (p.x1 - p.x0) * (p.y0 + p.y1))
+                .sum::<f64>()
+                * 0.5;
+            if area <= 0.0 {
+                return None;
+            }
+            let half = 0.5 * area;
+            let mut cum = 0.0;
+            for p in pieces {
+                let w = p.x1 - p.x0;
+                let a = 0.5 * w * (p.y0 + p.y1);
+                if cum + a >= half {
+                    let r = half - cum;
+                    // Area from x0 to x0 + u is y0·u + s·u²/2 with slope s; solve for u in
+                    // the cancellation-free form u = 2r / (y0 + √(y0² + 2sr)).
+                    let s = (p.y1 - p.y0) / w;
+                    let disc = (p.y0 * p.y0 + 2.0 * s * r).max(0.0);
+                    let den = p.y0 + disc.sqrt();
+                    let u = if den > 0.0 { 2.0 * r / den } else { 0.0 };
+                    return Some(p.x0 + u.clamp(0.0, w));
+                }
+                cum += a;
+            }
+            pieces.last().map(|p| p.x1)
+        }
+        Defuzzifier::SmallestOfMaximum
+        | Defuzzifier::LargestOfMaximum
+        | Defuzzifier::MeanOfMaximum => {
+            let sup = pieces.iter().fold(0.0f64, |m, p| m.max(p.y0).max(p.y1));
+            if sup <= 0.0 {
+                return None;
+            }
+            // Crossing points are computed, not given, so allow a few ulps below the sup.
+            let thr = sup * (1.0 - 8.0 * f64::EPSILON);
+            let lm = pieces.iter().find_map(|p| {
+                if p.y0 >= thr {
+                    Some(p.x0)
+                } else if p.y1 >= thr {
+                    Some(p.x1)
+                } else {
+                    None
+                }
+            });
+            let rm = pieces.iter().rev().find_map(|p| {
+                if p.y1 >= thr {
+                    Some(p.x1)
+                } else if p.y0 >= thr {
+                    Some(p.x0)
+                } else {
+                    None
+                }
+            });
+            let (lm, rm) = (lm?, rm?);
+            Some(match d {
+                Defuzzifier::SmallestOfMaximum => lm,
+                Defuzzifier::LargestOfMaximum => rm,
+                _ => 0.5 * (lm + rm),
+            })
+        }
+        Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum => None,
+    }
+}
+
+/// Composite midpoint rule with `resolution` cells over `[lo, hi]`.
+fn numeric(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) -> Option<f64> {
+    let n = o.resolution;
+    let h = (o.hi - o.lo) / n as f64;
+    let sum = o.accumulation.is_sum();
+    let bounded = o.accumulation == SNorm::BoundedSum;
+    s.samples.clear();
+    for i in 0..n {
+        let x = o.lo + (i as f64 + 0.5) * h;
+        let mut acc = 0.0;
+        for a in acts {
+            let mut m = o.terms[a.term as usize].eval(x);
+            let hedges = o.hedges(a);
+            if !hedges.is_empty() {
+                m = Hedge::apply_all(hedges, m);
+            }
+            let g = a.act.apply(a.degree, m);
+            acc = if sum {
+                acc + g
+            } else {
+                o.accumulation.apply(acc, g)
+            };
+        }
+        if bounded {
+            acc = acc.min(1.0);
+        }
+        s.samples.push(acc);
+    }
+    let f = &s.samples;
+    match o.defuzzifier {
+        Defuzzifier::Centroid => {
+            let (mut a, mut m) = (0.0, 0.0);
+            for (i, &y) in f.iter().enumerate() {
+                a += y;
+                m += y * (o.lo + (i as f64 + 0.5) * h);
+            }
+            (a > 0.0).then(|| (m / a).clamp(o.lo, o.hi))
+        }
+        Defuzzifier::Bisector => {
+            let total: f64 = f.iter().sum();
+            if total <= 0.0 {
+                return None;
+            }
+            let half = 0.5 * total;
+            let mut cum = 0.0;
+            for (i, &y) in f.iter().enumerate() {
+                if cum + y >= half && y > 0.0 {
+                    return Some(o.lo + (i as f64 + (half - cum) / y) * h);
+                }
+                cum += y;
+            }
+            Some(o.hi)
+        }
+        _ => {
+            let sup = f.iter().fold(0.0f64, |m, &y| m.max(y));
+            if sup <= 0.0 {
+                return None;
+            }
+            let lm = f.iter().position(|&y| y == sup)?;
+            let rm = f.iter().rposition(|&y| y == sup)?;
+            let x = |i: usize| o.lo + (i as f64 + 0.5) * h;
+            Some(match o.defuzzifier {
+                Defuzzifier::SmallestOfMaximum => x(lm),
+                Defuzzifier::LargestOfMaximum => x(rm),
+                _ => 0.5 * (x(lm) + x(rm)),
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pc(x0: f64, y0: f64, x1: f64, y1: f64) -> Piece {
+        Piece { x0, y0, x1, y1 }
+    }
+
+    #[test]
+    fn centroid_of_triangle() {
+        let p = [pc(0.0, 0.0, 1.0, 1.0), pc(1.0, 1.0, 4.0, 0.0)];
+        let c = from_pieces(Defuzzifier::Centroid, &p).unwrap();
+        assert!((c - 5.0 / 3.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bisector_splits_area() {
+        let p = [pc(0.0, 0.0, 2.0, 1.0)];
+        // area 1; F(u) = u²/4 = 0.5 → u = √2
+        let b = from_pieces(Defuzzifier::Bisector, &p).unwrap();
+        assert!((b - 2f64.sqrt()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn maxima_on_plateau() {
+        let p = [
+            pc(0.0, 0.0, 1.0, 0.5),
+            pc(1.0, 0.5, 3.0, 0.5),
+            pc(3.0, 0.5, 4.0, 0.0),
+        ];
+        assert_eq!(from_pieces(Defuzzifier::SmallestOfMaximum, &p), Some(1.0));
+        assert_eq!(from_pieces(Defuzzifier::LargestOfMaximum, &p), Some(3.0));
+        assert_eq!(from_pieces(Defuzzifier::MeanOfMaximum, &p), Some(2.0));
+    }
+
+    #[test]
+    fn envelope_switches_at_crossing() {
+        let mut out = Vec::new();
+        // y = t and y = 1 - t on [0, 2]: crossing at x = 1
+        envelope(&[0.0, 1.0], &[1.0, 0.0], 0.0, 2.0, &mut out);
+        assert_eq!(out.len(), 2);
+        assert!((out[0].x1 - 1.0).abs() < 1e-15);
+        assert!((out[0].y1 - 0.5).abs() < 1e-15);
+    }
+}

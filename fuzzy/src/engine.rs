@@ -1,0 +1,920 @@
+//! The engine definition ([`EngineDef`]) and its validated, index-resolved form ([`Engine`]).
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, RuleLoc, RulePart};
+use crate::eval::Evaluator;
+use crate::hedge::Hedge;
+use crate::norm::{SNorm, TNorm};
+use crate::rule::{Expr, RuleBlock};
+use crate::term::{check, Kind, Mf, Param, TermDef};
+use crate::variable::{Defuzzifier, InputVariable, OutputVariable};
+
+/// Deepest antecedent nesting accepted (the Data Check List limit of the FCL front end is
+/// 256 parentheses; this bound only protects the stack).
+pub const MAX_EXPR_DEPTH: usize = 1024;
+
+/// A complete engine definition: plain data that front ends (the FCL parser, JSON, code)
+/// produce and [`Engine::new`] validates. Names are kept exactly as given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EngineDef {
+    /// The engine's name (IEC `FUNCTION_BLOCK` name).
+    pub name: String,
+    /// Input variables, in slice order for [`Evaluator::evaluate`].
+    #[serde(default)]
+    pub inputs: Vec<InputVariable>,
+    /// Output variables, in slice order for [`Evaluator::evaluate`].
+    #[serde(default)]
+    pub outputs: Vec<OutputVariable>,
+    /// Rule blocks; all of them accumulate into the outputs they conclude.
+    #[serde(default)]
+    pub rule_blocks: Vec<RuleBlock>,
+}
+
+impl EngineDef {
+    /// An empty definition.
+    pub fn new(name: impl Into<String>) -> EngineDef {
+        EngineDef {
+            name: name.into(),
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            rule_blocks: Vec::new(),
+        }
+    }
+
+    /// Adds an input.
+    pub fn input(mut self, v: InputVariable) -> EngineDef {
+        self.inputs.push(v);
+        self
+    }
+
+    /// Adds an output.
+    pub fn output(mut self, v: OutputVariable) -> EngineDef {
+        self.outputs.push(v);
+        self
+    }
+
+    /// Adds a rule block.
+    pub fn rule_block(mut self, b: RuleBlock) -> EngineDef {
+        self.rule_blocks.push(b);
+        self
+    }
+
+    /// Validates the definition and builds the engine; same as [`Engine::new`].
+    ///
+    /// # Errors
+    /// See [`Engine::new`].
+    pub fn build(self) -> Result<Engine, Error> {
+        Engine::new(self)
+    }
+}
+
+/// Index of an input variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct InputId(pub usize);
+
+/// Index of an output variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct OutputId(pub usize);
+
+/// Index of a term within its variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TermId(pub usize);
+
+/// A weight: constant or an input's value (clamped to `[0, 1]`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Weight {
+    Const(f64),
+    Input(usize),
+}
+
+/// A literal `var IS [NOT] hedges term`, resolved.
+#[derive(Debug, Clone)]
+pub(crate) struct Lit {
+    /// Global index into the flattened input-term degrees.
+    pub term: usize,
+    pub hedges: Box<[Hedge]>,
+    pub negated: bool,
+}
+
+impl Lit {
+    /// True if a zero term degree makes this literal zero.
+    fn keeps_zero(&self) -> bool {
+        !self.negated && self.hedges.iter().all(|h| h.keeps_zero())
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum CExpr {
+    Lit(Lit),
+    Var(usize),
+    Not(Box<CExpr>),
+    And(Box<CExpr>, Box<CExpr>),
+    Or(Box<CExpr>, Box<CExpr>),
+}
+
+#[derive(Debug, Clone)]
+pub(crate) enum Antecedent {
+    /// AND of literals.
+    Conj(Box<[Lit]>),
+    /// OR of literals.
+    Disj(Box<[Lit]>),
+    /// Anything else.
+    Tree(CExpr),
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CConclusion {
+    pub output: usize,
+    /// Term index within the output.
+    pub term: usize,
+    pub weight: Weight,
+    pub hedges: Box<[Hedge]>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CRule {
+    pub antecedent: Antecedent,
+    pub weight: Weight,
+    pub conclusions: Box<[CConclusion]>,
+}
+
+/// A group of conjunctive rules sharing a first literal whose zero degree makes them all
+/// zero, so the group is skipped with one comparison.
+#[derive(Debug, Clone)]
+pub(crate) struct Group {
+    pub term: usize,
+    pub rules: Box<[usize]>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CBlock {
+    pub and: TNorm,
+    pub or: SNorm,
+    pub act: TNorm,
+    pub enabled: bool,
+    pub rules: Box<[CRule]>,
+    /// Offset of this block's rules in the flat rule-degree array.
+    pub offset: usize,
+    pub groups: Box<[Group]>,
+    /// Rules not covered by a group.
+    pub ungrouped: Box<[usize]>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CInput {
+    pub lock: Option<(f64, f64)>,
+    pub enabled: bool,
+    /// Offset of the first term in the flattened input terms.
+    pub term_start: usize,
+    pub n_terms: usize,
+}
+
+/// How an output's accumulated set is defuzzified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Plan {
+    /// COGS / weighted sum over singleton spikes.
+    Weighted,
+    /// Closed form over the piecewise-linear set.
+    Exact,
+    /// Composite midpoint rule.
+    Numeric,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct COutput {
+    pub range: Option<(f64, f64)>,
+    pub defuzzifier: Defuzzifier,
+    pub default: Option<f64>,
+    pub hold: bool,
+    pub lock: Option<(f64, f64)>,
+    pub enabled: bool,
+    pub resolution: usize,
+    pub term_start: usize,
+    pub n_terms: usize,
+    pub accumulation: SNorm,
+    pub plan: Plan,
+    /// Number of subconclusions concluding this output (capacity of activation lists).
+    pub n_conclusions: usize,
+    /// True if some term has variable parameters.
+    pub variable_terms: bool,
+}
+
+/// A parameter slot of a term bound to an input variable.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Binding {
+    /// Global index of the term (input terms, or output terms if `output`).
+    pub term: usize,
+    pub output: bool,
+    pub slot: usize,
+    pub input: usize,
+}
+
+#[derive(Debug)]
+pub(crate) struct Inner {
+    pub def: EngineDef,
+    pub inputs: Vec<CInput>,
+    pub outputs: Vec<COutput>,
+    pub in_terms: Vec<Mf>,
+    pub out_terms: Vec<Mf>,
+    pub blocks: Vec<CBlock>,
+    pub n_rules: usize,
+    pub bindings: Vec<Binding>,
+    /// Weights read from inputs exist (they need clamping each evaluation).
+    pub input_index: HashMap<String, usize>,
+    pub output_index: HashMap<String, usize>,
+}
+
+/// A validated engine: every name resolved to an index, every term compiled.
+///
+/// Cheap to clone (shared). Create [`Evaluator`]s to evaluate it; each holds its own
+/// scratch memory and NC state, so several can run in parallel on one engine.
+///
+/// ```
+/// use fuzzy::*;
+/// let engine = EngineDef::new("heater")
+///     .input(InputVariable::new("temp", 0.0, 40.0)
+///         .term("cold", Shape::trapezoid(0.0, 0.0, 10.0, 20.0))
+///         .term("hot", Shape::trapezoid(15.0, 25.0, 40.0, 40.0)))
+///     .output(OutputVariable::new("power", 0.0, 100.0)
+///         .term("low", Shape::triangle(0.0, 0.0, 50.0))
+///         .term("high", Shape::triangle(50.0, 100.0, 100.0)))
+///     .rule_block(RuleBlock::new("rules")
+///         .rule(Rule::new(Expr::is("temp", "cold"), "power", "high"))
+///         .rule(Rule::new(Expr::is("temp", "hot"), "power", "low")))
+///     .build()?;
+/// let mut ev = engine.evaluator();
+/// let mut out = [0.0];
+/// ev.evaluate(&[5.0], &mut out)?;
+/// // only "high" fires, fully: the centroid of the triangle (50, 100, 100)
+/// assert!((out[0] - 250.0 / 3.0).abs() < 1e-12);
+/// # Ok::<(), fuzzy::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Engine {
+    pub(crate) inner: Arc<Inner>,
+}
+
+fn finite_range(variable: &str, r: Option<(f64, f64)>) -> Result<Option<(f64, f64)>, Error> {
+    match r {
+        Some((min, max)) if !(min.is_finite() && max.is_finite() && min < max) => {
+            Err(Error::InvalidRange {
+                variable: variable.to_owned(),
+                min,
+                max,
+            })
+        }
+        r => Ok(r),
+    }
+}
+
+impl Engine {
+    /// Validates a definition and resolves it.
+    ///
+    /// # Errors
+    /// - [`Error::DuplicateVariable`], [`Error::DuplicateTerm`], [`Error::DuplicateRuleBlock`], [`Error::EmptyName`];
+    /// - [`Error::InvalidTerm`] (decreasing points, degrees outside `[0, 1]`, non-positive
+    ///   widths, non-finite parameters or height), [`Error::UnknownParameter`];
+    /// - [`Error::InvalidRange`], [`Error::MissingRange`], [`Error::InvalidDefault`], [`Error::InvalidResolution`];
+    /// - [`Error::DefuzzifierMismatch`] (COG/COA/LM/RM/MM with singleton terms, COGS or
+    ///   weighted sum with non-singleton terms);
+    /// - [`Error::MismatchedNorms`], [`Error::ConflictingAccumulation`];
+    /// - [`Error::UnknownVariable`], [`Error::UnknownTerm`], [`Error::InvalidWeight`],
+    ///   [`Error::UnknownWeight`], [`Error::EmptyConclusion`], [`Error::ExpressionTooDeep`].
+    pub fn new(def: EngineDef) -> Result<Engine, Error> {
+        Compiler::default().compile(def)
+    }
+
+    /// The definition this engine was built from.
+    pub fn def(&self) -> &EngineDef {
+        &self.inner.def
+    }
+
+    /// A new evaluator with fresh scratch memory and NC state.
+    pub fn evaluator(&self) -> Evaluator {
+        Evaluator::new(self.clone())
+    }
+
+    /// Number of inputs.
+    pub fn num_inputs(&self) -> usize {
+        self.inner.def.inputs.len()
+    }
+
+    /// Number of outputs.
+    pub fn num_outputs(&self) -> usize {
+        self.inner.def.outputs.len()
+    }
+
+    /// Input names in index order.
+    pub fn input_names(&self) -> impl Iterator<Item = &str> {
+        self.inner.def.inputs.iter().map(|v| v.name.as_str())
+    }
+
+    /// Output names in index order.
+    pub fn output_names(&self) -> impl Iterator<Item = &str> {
+        self.inner.def.outputs.iter().map(|v| v.name.as_str())
+    }
+
+    /// The input with exactly this name.
+    pub fn input_id(&self, name: &str) -> Option<InputId> {
+        self.inner.input_index.get(name).map(|&i| InputId(i))
+    }
+
+    /// The output with exactly this name.
+    pub fn output_id(&self, name: &str) -> Option<OutputId> {
+        self.inner.output_index.get(name).map(|&i| OutputId(i))
+    }
+
+    /// The first input whose name equals `name` ignoring ASCII case (FCL identifiers are
+    /// case-insensitive).
+    pub fn input_id_ignore_case(&self, name: &str) -> Option<InputId> {
+        self.inner
+            .def
+            .inputs
+            .iter()
+            .position(|v| v.name.eq_ignore_ascii_case(name))
+            .map(InputId)
+    }
+
+    /// The first output whose name equals `name` ignoring ASCII case.
+    pub fn output_id_ignore_case(&self, name: &str) -> Option<OutputId> {
+        self.inner
+            .def
+            .outputs
+            .iter()
+            .position(|v| v.name.eq_ignore_ascii_case(name))
+            .map(OutputId)
+    }
+
+    /// The term of an input with exactly this name.
+    pub fn input_term_id(&self, input: InputId, term: &str) -> Option<TermId> {
+        let v = self.inner.def.inputs.get(input.0)?;
+        v.terms.iter().position(|t| t.name == term).map(TermId)
+    }
+
+    /// The term of an output with exactly this name.
+    pub fn output_term_id(&self, output: OutputId, term: &str) -> Option<TermId> {
+        let v = self.inner.def.outputs.get(output.0)?;
+        v.terms.iter().position(|t| t.name == term).map(TermId)
+    }
+
+    /// Total number of rules over all blocks.
+    pub fn num_rules(&self) -> usize {
+        self.inner.n_rules
+    }
+}
+
+#[derive(Default)]
+struct Compiler {
+    in_terms: Vec<Mf>,
+    out_terms: Vec<Mf>,
+    bindings: Vec<Binding>,
+}
+
+fn loc(def: &EngineDef, b: usize, r: usize) -> Box<RuleLoc> {
+    let block = &def.rule_blocks[b];
+    Box::new(RuleLoc {
+        block: b,
+        block_name: block.name.clone(),
+        rule: r,
+        label: block.rules[r].label.clone(),
+    })
+}
+
+impl Compiler {
+    fn compile(mut self, def: EngineDef) -> Result<Engine, Error> {
+        // Names.
+        let mut input_index = HashMap::new();
+        let mut output_index = HashMap::new();
+        for (i, v) in def.inputs.iter().enumerate() {
+            if v.name.is_empty() {
+                return Err(Error::EmptyName);
+            }
+            if input_index.insert(v.name.clone(), i).is_some() {
+                return Err(Error::DuplicateVariable {
+                    name: v.name.clone(),
+                });
+            }
+        }
+        for (i, v) in def.outputs.iter().enumerate() {
+            if v.name.is_empty() {
+                return Err(Error::EmptyName);
+            }
+            if input_index.contains_key(&v.name) || output_index.insert(v.name.clone(), i).is_some()
+            {
+                return Err(Error::DuplicateVariable {
+                    name: v.name.clone(),
+                });
+            }
+        }
+        let mut block_names = HashMap::new();
+        for b in &def.rule_blocks {
+            if !b.name.is_empty() && block_names.insert(b.name.as_str(), ()).is_some() {
+                return Err(Error::DuplicateRuleBlock {
+                    name: b.name.clone(),
+                });
+            }
+        }
+
+        // Inputs.
+        let mut inputs = Vec::with_capacity(def.inputs.len());
+        for v in &def.inputs {
+            let range = finite_range(&v.name, v.range)?;
+            if v.lock_range && range.is_none() {
+                return Err(Error::MissingRange {
+                    variable: v.name.clone(),
+                    reason: "lock_range clamps to the range".into(),
+                });
+            }
+            let term_start = self.in_terms.len();
+            self.terms(&v.name, &v.terms, false, &input_index)?;
+            inputs.push(CInput {
+                lock: if v.lock_range { range } else { None },
+                enabled: v.enabled,
+                term_start,
+                n_terms: v.terms.len(),
+            });
+        }
+
+        // Outputs (plan decided after the rules are known).
+        let mut outputs = Vec::with_capacity(def.outputs.len());
+        for v in &def.outputs {
+            let range = finite_range(&v.name, v.range)?;
+            if v.lock_range && range.is_none() {
+                return Err(Error::MissingRange {
+                    variable: v.name.clone(),
+                    reason: "lock_range clamps to the range".into(),
+                });
+            }
+            if let Some(d) = v.default {
+                if !d.is_finite() {
+                    return Err(Error::InvalidDefault {
+                        variable: v.name.clone(),
+                        value: d,
+                    });
+                }
+            }
+            if v.resolution == 0 {
+                return Err(Error::InvalidResolution {
+                    variable: v.name.clone(),
+                });
+            }
+            let term_start = self.out_terms.len();
+            let variable_terms = self.terms(&v.name, &v.terms, true, &input_index)?;
+            for t in &v.terms {
+                let discrete = t.shape.is_discrete();
+                if v.defuzzifier.is_weighted() && !discrete {
+                    return Err(Error::DefuzzifierMismatch {
+                        variable: v.name.clone(),
+                        term: t.name.clone(),
+                        defuzzifier: v.defuzzifier,
+                        reason: "weighted defuzzifiers need singleton terms; use COG for continuous terms",
+                    });
+                }
+                if !v.defuzzifier.is_weighted() && discrete {
+                    return Err(Error::DefuzzifierMismatch {
+                        variable: v.name.clone(),
+                        term: t.name.clone(),
+                        defuzzifier: v.defuzzifier,
+                        reason: "a singleton has no area; use COGS (WeightedAverage) for singleton outputs",
+                    });
+                }
+            }
+            if range.is_none() && !v.defuzzifier.is_weighted() {
+                let unbounded = v
+                    .terms
+                    .iter()
+                    .enumerate()
+                    .find(|(k, _)| self.out_terms[term_start + k].hull().is_none());
+                if let Some((_, t)) = unbounded {
+                    return Err(Error::MissingRange {
+                        variable: v.name.clone(),
+                        reason: format!(
+                            "term `{}` has unbounded support, so the hull of the terms is not defined",
+                            t.name
+                        ),
+                    });
+                }
+            }
+            outputs.push(COutput {
+                range,
+                defuzzifier: v.defuzzifier,
+                default: v.default,
+                hold: v.hold_previous,
+                lock: if v.lock_range { range } else { None },
+                enabled: v.enabled,
+                resolution: v.resolution,
+                term_start,
+                n_terms: v.terms.len(),
+                accumulation: SNorm::Max,
+                plan: Plan::Exact,
+                n_conclusions: 0,
+                variable_terms,
+            });
+        }
+
+        // Rule blocks.
+        let mut blocks = Vec::with_capacity(def.rule_blocks.len());
+        let mut accu: Vec<Option<SNorm>> = def.outputs.iter().map(|o| o.accumulation).collect();
+        let mut hedged = vec![false; def.outputs.len()];
+        let mut acts: Vec<Vec<TNorm>> = vec![Vec::new(); def.outputs.len()];
+        let mut offset = 0;
+        for (bi, b) in def.rule_blocks.iter().enumerate() {
+            if b.or != b.and.dual() {
+                return Err(Error::MismatchedNorms {
+                    block: bi,
+                    block_name: b.name.clone(),
+                    and: b.and,
+                    or: b.or,
+                    expected: b.and.dual(),
+                });
+            }
+            let mut rules = Vec::with_capacity(b.rules.len());
+            for (ri, r) in b.rules.iter().enumerate() {
+                let l = || loc(&def, bi, ri);
+                check_depth(&r.antecedent).map_err(|()| Error::ExpressionTooDeep {
+                    loc: l(),
+                    max: MAX_EXPR_DEPTH,
+                })?;
+                let tree = self.expr(&def, &r.antecedent, &input_index, bi, ri)?;
+                let antecedent = classify(tree);
+                let rule_weight = weight(&r.weight, &input_index).map_err(|e| match e {
+                    WErr::Range(w) => Error::InvalidWeight {
+                        loc: l(),
+                        part: RulePart::Weight,
+                        weight: w,
+                    },
+                    WErr::Name(name) => Error::UnknownWeight {
+                        loc: l(),
+                        part: RulePart::Weight,
+                        name,
+                    },
+                })?;
+                if r.conclusions.is_empty() {
+                    return Err(Error::EmptyConclusion { loc: l() });
+                }
+                let mut conclusions = Vec::with_capacity(r.conclusions.len());
+                for (ci, c) in r.conclusions.iter().enumerate() {
+                    let part = RulePart::Conclusion(ci);
+                    let Some(&o) = output_index.get(&c.var) else {
+                        return Err(Error::UnknownVariable {
+                            loc: l(),
+                            part,
+                            kind: "output",
+                            name: c.var.clone(),
+                        });
+                    };
+                    let Some(t) = def.outputs[o].terms.iter().position(|t| t.name == c.term) else {
+                        return Err(Error::UnknownTerm {
+                            loc: l(),
+                            part,
+                            variable: c.var.clone(),
+                            term: c.term.clone(),
+                        });
+                    };
+                    let w = weight(&c.weight, &input_index).map_err(|e| match e {
+                        WErr::Range(w) => Error::InvalidWeight {
+                            loc: l(),
+                            part,
+                            weight: w,
+                        },
+                        WErr::Name(name) => Error::UnknownWeight {
+                            loc: l(),
+                            part,
+                            name,
+                        },
+                    })?;
+                    if let Some(s) = b.accumulation {
+                        match accu[o] {
+                            Some(prev) if prev != s => {
+                                return Err(Error::ConflictingAccumulation {
+                                    variable: c.var.clone(),
+                                    first: prev,
+                                    second: s,
+                                })
+                            }
+                            _ => accu[o] = Some(s),
+                        }
+                    }
+                    hedged[o] |= !c.hedges.is_empty();
+                    if !acts[o].contains(&b.activation) {
+                        acts[o].push(b.activation);
+                    }
+                    outputs[o].n_conclusions += 1;
+                    conclusions.push(CConclusion {
+                        output: o,
+                        term: t,
+                        weight: w,
+                        hedges: c.hedges.clone().into_boxed_slice(),
+                    });
+                }
+                rules.push(CRule {
+                    antecedent,
+                    weight: rule_weight,
+                    conclusions: conclusions.into_boxed_slice(),
+                });
+            }
+            let (groups, ungrouped) = group_rules(&rules);
+            blocks.push(CBlock {
+                and: b.and,
+                or: b.or,
+                act: b.activation,
+                enabled: b.enabled,
+                offset,
+                rules: rules.into_boxed_slice(),
+                groups,
+                ungrouped,
+            });
+            offset += b.rules.len();
+        }
+
+        for (o, out) in outputs.iter_mut().enumerate() {
+            out.accumulation = accu[o].unwrap_or(SNorm::Max);
+            let pl = (0..out.n_terms).all(|k| {
+                let mut v = Vec::new();
+                self.out_terms[out.term_start + k].write_vertices(&mut v)
+            });
+            let pl_acc = matches!(out.accumulation, SNorm::Max) || out.accumulation.is_sum();
+            let pl_act = acts[o]
+                .iter()
+                .all(|a| matches!(a, TNorm::Min | TNorm::Product));
+            out.plan = if out.defuzzifier.is_weighted() {
+                Plan::Weighted
+            } else if pl && pl_acc && pl_act && !hedged[o] {
+                Plan::Exact
+            } else {
+                Plan::Numeric
+            };
+            if out.plan == Plan::Numeric && out.range.is_none() && out.variable_terms {
+                // The hull is recomputed per evaluation; nothing more to check.
+            }
+        }
+
+        let inner = Inner {
+            inputs,
+            outputs,
+            in_terms: self.in_terms,
+            out_terms: self.out_terms,
+            blocks,
+            n_rules: offset,
+            bindings: self.bindings,
+            input_index,
+            output_index,
+            def,
+        };
+        Ok(Engine {
+            inner: Arc::new(inner),
+        })
+    }
+
+    /// Compiles the terms of one variable; returns whether any has variable parameters.
+    fn terms(
+        &mut self,
+        variable: &str,
+        terms: &[TermDef],
+        output: bool,
+        inputs: &HashMap<String, usize>,
+    ) -> Result<bool, Error> {
+        let mut names = HashMap::new();
+        let mut any_variable = false;
+        for t in terms {
+            if names.insert(t.name.as_str(), ()).is_some() {
+                return Err(Error::DuplicateTerm {
+                    variable: variable.to_owned(),
+                    term: t.name.clone(),
+                });
+            }
+            let invalid = |reason: String| Error::InvalidTerm {
+                variable: variable.to_owned(),
+                term: t.name.clone(),
+                reason,
+            };
+            if !(t.height.is_finite() && (0.0..=1.0).contains(&t.height)) {
+                return Err(invalid(format!("height {} is outside [0, 1]", t.height)));
+            }
+            let (kind, params) = t.shape.parts();
+            let index = if output {
+                self.out_terms.len()
+            } else {
+                self.in_terms.len()
+            };
+            let mut slots = Vec::with_capacity(params.len());
+            let mut variable_term = false;
+            for (slot, p) in params.iter().enumerate() {
+                match p {
+                    Param::Value(v) => {
+                        if !v.is_finite() {
+                            return Err(invalid(format!("parameter {} is {v}", slot + 1)));
+                        }
+                        slots.push(*v);
+                    }
+                    Param::Input(name) => {
+                        let Some(&input) = inputs.get(name) else {
+                            return Err(Error::UnknownParameter {
+                                variable: variable.to_owned(),
+                                term: t.name.clone(),
+                                name: name.clone(),
+                            });
+                        };
+                        variable_term = true;
+                        self.bindings.push(Binding {
+                            term: index,
+                            output,
+                            slot,
+                            input,
+                        });
+                        // A placeholder that satisfies no constraint in particular; the
+                        // real value arrives at the first evaluation.
+                        slots.push(0.0);
+                    }
+                }
+            }
+            if matches!(kind, Kind::Points | Kind::Singletons) && slots.is_empty() {
+                return Err(invalid("needs at least one point".into()));
+            }
+            if variable_term {
+                // Only the constant degrees can be checked now.
+                if matches!(kind, Kind::Points | Kind::Singletons) {
+                    for (i, p) in params.iter().enumerate().skip(1).step_by(2) {
+                        if let Param::Value(y) = p {
+                            if !(0.0..=1.0).contains(y) {
+                                return Err(invalid(format!(
+                                    "degree {y} of point {} is outside [0, 1]",
+                                    i / 2 + 1
+                                )));
+                            }
+                        }
+                    }
+                }
+            } else {
+                let mut p4 = [0.0; 4];
+                let pts: Vec<(f64, f64)> = if matches!(kind, Kind::Points | Kind::Singletons) {
+                    slots.chunks(2).map(|c| (c[0], c[1])).collect()
+                } else {
+                    p4[..slots.len()].copy_from_slice(&slots);
+                    Vec::new()
+                };
+                check(kind, &p4, &pts).map_err(invalid)?;
+            }
+            let mf = Mf::new(kind, &slots, t.height);
+            if output {
+                self.out_terms.push(mf);
+            } else {
+                self.in_terms.push(mf);
+            }
+            any_variable |= variable_term;
+        }
+        Ok(any_variable)
+    }
+
+    fn expr(
+        &self,
+        def: &EngineDef,
+        e: &Expr,
+        inputs: &HashMap<String, usize>,
+        bi: usize,
+        ri: usize,
+    ) -> Result<CExpr, Error> {
+        Ok(match e {
+            Expr::Is {
+                var,
+                hedges,
+                term,
+                negated,
+            } => {
+                let Some(&i) = inputs.get(var) else {
+                    return Err(Error::UnknownVariable {
+                        loc: loc(def, bi, ri),
+                        part: RulePart::Antecedent,
+                        kind: "input",
+                        name: var.clone(),
+                    });
+                };
+                let Some(t) = def.inputs[i].terms.iter().position(|t| &t.name == term) else {
+                    return Err(Error::UnknownTerm {
+                        loc: loc(def, bi, ri),
+                        part: RulePart::Antecedent,
+                        variable: var.clone(),
+                        term: term.clone(),
+                    });
+                };
+                // Term offsets of earlier inputs.
+                let start: usize = def.inputs[..i].iter().map(|v| v.terms.len()).sum();
+                CExpr::Lit(Lit {
+                    term: start + t,
+                    hedges: hedges.clone().into_boxed_slice(),
+                    negated: *negated,
+                })
+            }
+            Expr::Var(var) => {
+                let Some(&i) = inputs.get(var) else {
+                    return Err(Error::UnknownVariable {
+                        loc: loc(def, bi, ri),
+                        part: RulePart::Antecedent,
+                        kind: "input",
+                        name: var.clone(),
+                    });
+                };
+                CExpr::Var(i)
+            }
+            Expr::Not(a) => CExpr::Not(Box::new(self.expr(def, a, inputs, bi, ri)?)),
+            Expr::And(a, b) => CExpr::And(
+                Box::new(self.expr(def, a, inputs, bi, ri)?),
+                Box::new(self.expr(def, b, inputs, bi, ri)?),
+            ),
+            Expr::Or(a, b) => CExpr::Or(
+                Box::new(self.expr(def, a, inputs, bi, ri)?),
+                Box::new(self.expr(def, b, inputs, bi, ri)?),
+            ),
+        })
+    }
+}
+
+/// Rejects expressions nested deeper than [`MAX_EXPR_DEPTH`] without recursing.
+fn check_depth(e: &Expr) -> Result<(), ()> {
+    let mut stack = vec![(e, 1usize)];
+    while let Some((e, d)) = stack.pop() {
+        if d > MAX_EXPR_DEPTH {
+            return Err(());
+        }
+        match e {
+            Expr::Is { .. } | Expr::Var(_) => {}
+            Expr::Not(a) => stack.push((a, d + 1)),
+            Expr::And(a, b) | Expr::Or(a, b) => {
+                stack.push((a, d + 1));
+                stack.push((b, d + 1));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn collect(e: &CExpr, and: bool, out: &mut Vec<Lit>) -> bool {
+    match e {
+        CExpr::Lit(l) => {
+            out.push(l.clone());
+            true
+        }
+        CExpr::And(a, b) if and => collect(a, and, out) && collect(b, and, out),
+        CExpr::Or(a, b) if !and => collect(a, and, out) && collect(b, and, out),
+        _ => false,
+    }
+}
+
+fn classify(e: CExpr) -> Antecedent {
+    let mut lits = Vec::new();
+    if collect(&e, true, &mut lits) {
+        return Antecedent::Conj(lits.into_boxed_slice());
+    }
+    lits.clear();
+    if collect(&e, false, &mut lits) {
+        return Antecedent::Disj(lits.into_boxed_slice());
+    }
+    Antecedent::Tree(e)
+}
+
+fn group_rules(rules: &[CRule]) -> (Box<[Group]>, Box<[usize]>) {
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut ungrouped = Vec::new();
+    for (i, r) in rules.iter().enumerate() {
+        match &r.antecedent {
+            Antecedent::Conj(lits) if lits[0].keeps_zero() => {
+                let t = lits[0].term;
+                match groups.iter_mut().find(|g| g.0 == t) {
+                    Some(g) => g.1.push(i),
+                    None => groups.push((t, vec![i])),
+                }
+            }
+            _ => ungrouped.push(i),
+        }
+    }
+    (
+        groups
+            .into_iter()
+            .map(|(term, rules)| Group {
+                term,
+                rules: rules.into_boxed_slice(),
+            })
+            .collect(),
+        ungrouped.into_boxed_slice(),
+    )
+}
+
+enum WErr {
+    Range(f64),
+    Name(String),
+}
+
+fn weight(p: &Param, inputs: &HashMap<String, usize>) -> Result<Weight, WErr> {
+    match p {
+        Param::Value(w) if w.is_finite() && (0.0..=1.0).contains(w) => Ok(Weight::Const(*w)),
+        Param::Value(w) => Err(WErr::Range(*w)),
+        Param::Input(name) => inputs
+            .get(name)
+            .map(|&i| Weight::Input(i))
+            .ok_or_else(|| WErr::Name(name.clone())),
+    }
+}

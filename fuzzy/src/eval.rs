@@ -1,0 +1,499 @@
+//! Evaluation: [`Evaluator`] holds the scratch memory and NC state for one engine.
+
+use crate::defuzzify::{defuzzify, Act, OutputView, Scratch};
+use crate::engine::{Antecedent, CExpr, CRule, Engine, InputId, Lit, OutputId, TermId, Weight};
+use crate::error::Error;
+use crate::hedge::Hedge;
+use crate::norm::{SNorm, TNorm};
+use crate::term::Mf;
+
+/// Evaluates an [`Engine`]. Holds all scratch memory, so [`Evaluator::evaluate`]
+/// allocates nothing, and the previous outputs that `DEFAULT := NC` keeps.
+///
+/// After an evaluation the degrees of every input term, every rule and every output
+/// term can be read back ("which rules fired").
+///
+/// # No rule active
+/// An output whose accumulated set has zero area (integrating defuzzifiers), zero
+/// supremum (maximum defuzzifiers) or zero total weight (weighted ones) gets, in order of
+/// preference: the previous output of this evaluator if `hold_previous` is set and one was
+/// computed; the `default`; NaN.
+#[derive(Debug)]
+pub struct Evaluator {
+    engine: Engine,
+    inputs: Vec<f64>,
+    in_terms: Vec<Mf>,
+    out_terms: Vec<Mf>,
+    in_deg: Vec<f64>,
+    rule_deg: Vec<f64>,
+    acts: Vec<Vec<Act>>,
+    out_deg: Vec<f64>,
+    verts: Vec<Vec<(f64, f64)>>,
+    scratch: Scratch,
+    outputs: Vec<f64>,
+    has_prev: Vec<bool>,
+}
+
+impl Evaluator {
+    pub(crate) fn new(engine: Engine) -> Evaluator {
+        let e = &engine.inner;
+        let out_terms = e.out_terms.clone();
+        let verts: Vec<Vec<(f64, f64)>> = out_terms
+            .iter()
+            .map(|m| {
+                let mut v = Vec::with_capacity(m.max_vertices());
+                m.write_vertices(&mut v);
+                v
+            })
+            .collect();
+        let mut scratch = Scratch::default();
+        for o in &e.outputs {
+            let terms = &out_terms[o.term_start..o.term_start + o.n_terms];
+            let max_v = terms.iter().map(Mf::max_vertices).max().unwrap_or(0);
+            let spikes = terms.iter().map(|m| m.pts.len().max(1)).sum();
+            scratch.reserve(o.n_terms, max_v, o.n_conclusions, o.resolution, spikes);
+        }
+        let n_in = e.inputs.len();
+        let n_out = e.outputs.len();
+        Evaluator {
+            inputs: vec![0.0; n_in],
+            in_terms: e.in_terms.clone(),
+            in_deg: vec![0.0; e.in_terms.len()],
+            rule_deg: vec![0.0; e.n_rules],
+            acts: e
+                .outputs
+                .iter()
+                .map(|o| Vec::with_capacity(o.n_conclusions))
+                .collect(),
+            out_deg: vec![0.0; out_terms.len()],
+            out_terms,
+            verts,
+            scratch,
+            outputs: vec![f64::NAN; n_out],
+            has_prev: vec![false; n_out],
+            engine,
+        }
+    }
+
+    /// The engine being evaluated.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// Evaluates: `inputs` in the engine's input order, results into `outputs` in output
+    /// order. Allocates nothing.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if a slice has the wrong length; [`Error::NonFiniteInput`]
+    /// if an enabled input is NaN or infinite (nothing is evaluated then).
+    pub fn evaluate(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
+        if outputs.len() != self.outputs.len() {
+            return Err(Error::LengthMismatch {
+                what: "outputs",
+                expected: self.outputs.len(),
+                found: outputs.len(),
+            });
+        }
+        self.load(inputs)?;
+        self.run();
+        outputs.copy_from_slice(&self.outputs);
+        Ok(())
+    }
+
+    /// Evaluates many rows: `inputs` row-major with one row per evaluation,
+    /// `outputs` likewise. NC state carries over from row to row.
+    ///
+    /// # Errors
+    /// As [`Evaluator::evaluate`]; rows before a failing row have been written.
+    pub fn evaluate_many(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
+        let (ni, no) = (self.inputs.len(), self.outputs.len());
+        let rows = inputs
+            .len()
+            .checked_div(ni)
+            .unwrap_or(outputs.len() / no.max(1));
+        if inputs.len() != rows * ni {
+            return Err(Error::LengthMismatch {
+                what: "inputs",
+                expected: rows * ni,
+                found: inputs.len(),
+            });
+        }
+        if outputs.len() != rows * no {
+            return Err(Error::LengthMismatch {
+                what: "outputs",
+                expected: rows * no,
+                found: outputs.len(),
+            });
+        }
+        for r in 0..rows {
+            self.evaluate(
+                &inputs[r * ni..(r + 1) * ni],
+                &mut outputs[r * no..(r + 1) * no],
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Sets one input by name for [`Evaluator::process`].
+    ///
+    /// # Errors
+    /// [`Error::NoSuchVariable`] for an unknown name.
+    pub fn set_input(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        let id = self
+            .engine
+            .input_id(name)
+            .ok_or_else(|| Error::NoSuchVariable {
+                kind: "input",
+                name: name.to_owned(),
+            })?;
+        self.inputs[id.0] = value;
+        Ok(())
+    }
+
+    /// Evaluates with the inputs set by [`Evaluator::set_input`] (0 for those never set);
+    /// read results with [`Evaluator::output`].
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] as for [`Evaluator::evaluate`].
+    pub fn process(&mut self) -> Result<(), Error> {
+        self.check(&self.inputs)?;
+        self.clamp_inputs();
+        self.run();
+        Ok(())
+    }
+
+    /// The last value of an output, by name.
+    ///
+    /// # Errors
+    /// [`Error::NoSuchVariable`] for an unknown name.
+    pub fn output(&self, name: &str) -> Result<f64, Error> {
+        let id = self
+            .engine
+            .output_id(name)
+            .ok_or_else(|| Error::NoSuchVariable {
+                kind: "output",
+                name: name.to_owned(),
+            })?;
+        Ok(self.outputs[id.0])
+    }
+
+    /// The last outputs in index order.
+    pub fn outputs(&self) -> &[f64] {
+        &self.outputs
+    }
+
+    /// The inputs as used by the last evaluation (after `lock_range` clamping).
+    pub fn inputs(&self) -> &[f64] {
+        &self.inputs
+    }
+
+    /// Degree of a term of an input in the last evaluation (height and clamping included).
+    ///
+    /// # Panics
+    /// If the ids are out of range (they come from this engine's lookups).
+    #[track_caller]
+    pub fn input_degree(&self, input: InputId, term: TermId) -> f64 {
+        self.input_degrees(input)[term.0]
+    }
+
+    /// Degrees of all terms of an input, in term order.
+    ///
+    /// # Panics
+    /// If the id is out of range.
+    #[track_caller]
+    pub fn input_degrees(&self, input: InputId) -> &[f64] {
+        let i = &self.engine.inner.inputs[input.0];
+        &self.in_deg[i.term_start..i.term_start + i.n_terms]
+    }
+
+    /// Degree of a rule in the last evaluation: its antecedent times its weight
+    /// (0 for rules of disabled blocks and for skipped rules).
+    ///
+    /// # Panics
+    /// If the indices are out of range.
+    #[track_caller]
+    pub fn rule_degree(&self, block: usize, rule: usize) -> f64 {
+        self.rule_degrees(block)[rule]
+    }
+
+    /// Degrees of all rules of a block, in rule order.
+    ///
+    /// # Panics
+    /// If the block index is out of range.
+    #[track_caller]
+    pub fn rule_degrees(&self, block: usize) -> &[f64] {
+        let b = &self.engine.inner.blocks[block];
+        &self.rule_deg[b.offset..b.offset + b.rules.len()]
+    }
+
+    /// The rules that fired (non-zero degree): `(block, rule, degree)`.
+    pub fn fired_rules(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.engine
+            .inner
+            .blocks
+            .iter()
+            .enumerate()
+            .flat_map(move |(bi, b)| {
+                self.rule_deg[b.offset..b.offset + b.rules.len()]
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &d)| d > 0.0)
+                    .map(move |(ri, &d)| (bi, ri, d))
+            })
+    }
+
+    /// Accumulated activation degree of every term of an output: the output's
+    /// accumulation S-norm folded over the degrees of the subconclusions naming the term
+    /// (NSUM folds as the bounded sum here).
+    ///
+    /// # Panics
+    /// If the id is out of range.
+    #[track_caller]
+    pub fn output_term_degrees(&self, output: OutputId) -> &[f64] {
+        let o = &self.engine.inner.outputs[output.0];
+        &self.out_deg[o.term_start..o.term_start + o.n_terms]
+    }
+
+    fn load(&mut self, inputs: &[f64]) -> Result<(), Error> {
+        self.check(inputs)?;
+        self.inputs.copy_from_slice(inputs);
+        self.clamp_inputs();
+        Ok(())
+    }
+
+    fn check(&self, inputs: &[f64]) -> Result<(), Error> {
+        let e = &self.engine.inner;
+        if inputs.len() != e.inputs.len() {
+            return Err(Error::LengthMismatch {
+                what: "inputs",
+                expected: e.inputs.len(),
+                found: inputs.len(),
+            });
+        }
+        for (i, (ci, &x)) in e.inputs.iter().zip(inputs).enumerate() {
+            if ci.enabled && !x.is_finite() {
+                return Err(Error::NonFiniteInput {
+                    variable: e.def.inputs[i].name.clone(),
+                    value: x,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn clamp_inputs(&mut self) {
+        for (ci, x) in self.engine.inner.inputs.iter().zip(&mut self.inputs) {
+            if let Some((lo, hi)) = ci.lock {
+                *x = x.clamp(lo, hi);
+            }
+        }
+    }
+
+    fn run(&mut self) {
+        let e = &*self.engine.inner;
+        // On-line adaptation: copy bound inputs into term parameters.
+        if !e.bindings.is_empty() {
+            for b in &e.bindings {
+                let v = self.inputs[b.input];
+                let mf = if b.output {
+                    &mut self.out_terms[b.term]
+                } else {
+                    &mut self.in_terms[b.term]
+                };
+                mf.set_slot(b.slot, v);
+            }
+            for b in &e.bindings {
+                if b.output {
+                    let mf = &mut self.out_terms[b.term];
+                    mf.prepare();
+                    mf.write_vertices(&mut self.verts[b.term]);
+                } else {
+                    self.in_terms[b.term].prepare();
+                }
+            }
+        }
+
+        // Fuzzify.
+        for (i, ci) in e.inputs.iter().enumerate() {
+            let x = self.inputs[i];
+            let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
+            let deg = &mut self.in_deg[ci.term_start..ci.term_start + ci.n_terms];
+            if ci.enabled {
+                for (d, mf) in deg.iter_mut().zip(terms) {
+                    *d = mf.eval(x);
+                }
+            } else {
+                deg.fill(0.0);
+            }
+        }
+
+        // Rules.
+        self.rule_deg.fill(0.0);
+        for a in &mut self.acts {
+            a.clear();
+        }
+        let ctx = Ctx {
+            deg: &self.in_deg,
+            inputs: &self.inputs,
+        };
+        for (bi, b) in e.blocks.iter().enumerate() {
+            if !b.enabled {
+                continue;
+            }
+            let mut fire = |ri: usize, rule: &CRule| {
+                let mut d = match &rule.antecedent {
+                    Antecedent::Conj(lits) => conj(b.and, lits, ctx.deg),
+                    Antecedent::Disj(lits) => lits
+                        .iter()
+                        .fold(0.0, |acc, l| b.or.apply(acc, lit(l, ctx.deg))),
+                    Antecedent::Tree(t) => tree(t, b.and, b.or, &ctx),
+                };
+                d *= ctx.weight(rule.weight);
+                self.rule_deg[b.offset + ri] = d;
+                if d > 0.0 {
+                    for (ci, c) in rule.conclusions.iter().enumerate() {
+                        let w = d * ctx.weight(c.weight);
+                        if w > 0.0 {
+                            self.acts[c.output].push(Act {
+                                term: c.term as u32,
+                                act: b.act,
+                                degree: w,
+                                block: bi as u32,
+                                rule: ri as u32,
+                                concl: ci as u32,
+                            });
+                        }
+                    }
+                }
+            };
+            for g in b.groups.iter() {
+                if ctx.deg[g.term] == 0.0 {
+                    continue;
+                }
+                for &ri in g.rules.iter() {
+                    fire(ri, &b.rules[ri]);
+                }
+            }
+            for &ri in b.ungrouped.iter() {
+                fire(ri, &b.rules[ri]);
+            }
+        }
+
+        // Accumulate and defuzzify.
+        for (oi, o) in e.outputs.iter().enumerate() {
+            let acts = &self.acts[oi];
+            let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
+            od.fill(0.0);
+            let fold = if o.accumulation == SNorm::NormalizedSum {
+                SNorm::BoundedSum
+            } else {
+                o.accumulation
+            };
+            for a in acts {
+                let d = &mut od[a.term as usize];
+                *d = fold.apply(*d, a.degree);
+            }
+            if !o.enabled {
+                self.outputs[oi] = f64::NAN;
+                continue;
+            }
+            let terms = &self.out_terms[o.term_start..o.term_start + o.n_terms];
+            let (lo, hi) = match o.range {
+                Some(r) => r,
+                None => terms
+                    .iter()
+                    .filter_map(Mf::hull)
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
+                        (a.min(c), b.max(d))
+                    }),
+            };
+            let empty = lo >= hi || lo.is_nan() || hi.is_nan();
+            let value = if empty && !o.defuzzifier.is_weighted() {
+                None
+            } else {
+                let view = OutputView {
+                    plan: o.plan,
+                    defuzzifier: o.defuzzifier,
+                    accumulation: o.accumulation,
+                    lo,
+                    hi,
+                    resolution: o.resolution,
+                    terms,
+                    verts: &self.verts[o.term_start..o.term_start + o.n_terms],
+                    blocks: &e.blocks,
+                };
+                defuzzify(&view, acts, &mut self.scratch)
+            };
+            let v = match value {
+                Some(v) => {
+                    self.has_prev[oi] = true;
+                    v
+                }
+                None if o.hold && self.has_prev[oi] => self.outputs[oi],
+                None => o.default.unwrap_or(f64::NAN),
+            };
+            self.outputs[oi] = match o.lock {
+                Some((lo, hi)) if !v.is_nan() => v.clamp(lo, hi),
+                _ => v,
+            };
+        }
+    }
+}
+
+struct Ctx<'a> {
+    deg: &'a [f64],
+    inputs: &'a [f64],
+}
+
+impl Ctx<'_> {
+    #[inline]
+    fn weight(&self, w: Weight) -> f64 {
+        match w {
+            Weight::Const(c) => c,
+            Weight::Input(i) => self.inputs[i].clamp(0.0, 1.0),
+        }
+    }
+}
+
+#[inline]
+fn lit(l: &Lit, deg: &[f64]) -> f64 {
+    let mut d = deg[l.term];
+    if !l.hedges.is_empty() {
+        d = Hedge::apply_all(&l.hedges, d);
+    }
+    if l.negated {
+        1.0 - d
+    } else {
+        d
+    }
+}
+
+#[inline]
+fn conj(t: TNorm, lits: &[Lit], deg: &[f64]) -> f64 {
+    let mut acc = lit(&lits[0], deg);
+    for l in &lits[1..] {
+        // 0 absorbs every T-norm.
+        if acc == 0.0 {
+            return 0.0;
+        }
+        acc = t.apply(acc, lit(l, deg));
+    }
+    acc
+}
+
+fn tree(e: &CExpr, and: TNorm, or: SNorm, ctx: &Ctx<'_>) -> f64 {
+    match e {
+        CExpr::Lit(l) => lit(l, ctx.deg),
+        CExpr::Var(i) => ctx.inputs[*i].clamp(0.0, 1.0),
+        CExpr::Not(a) => 1.0 - tree(a, and, or, ctx),
+        CExpr::And(a, b) => {
+            let x = tree(a, and, or, ctx);
+            if x == 0.0 {
+                0.0
+            } else {
+                and.apply(x, tree(b, and, or, ctx))
+            }
+        }
+        CExpr::Or(a, b) => or.apply(tree(a, and, or, ctx), tree(b, and, or, ctx)),
+    }
+}
