@@ -1,1 +1,70 @@
-fn main() {}
+//! Parser throughput on generated 1 MB and 4 MB FCL files (MB/s via criterion's
+//! `Throughput::Bytes`).
+//!
+//! `cargo bench --bench parse -- --warm-up-time 1 --measurement-time 3`
+
+// criterion's macros generate undocumented functions
+#![allow(missing_docs)]
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use fcl_parser::{Dialect, Options};
+
+/// A controller with 8 inputs and a rule block filling the file up to `bytes`.
+fn generate(bytes: usize) -> String {
+    let mut s = String::from("FUNCTION_BLOCK big\nVAR_INPUT\n");
+    for i in 0..8 {
+        s.push_str(&format!("    in{i} : REAL;\n"));
+    }
+    s.push_str("END_VAR\nVAR_OUTPUT\n    out : REAL;\nEND_VAR\n");
+    for i in 0..8 {
+        s.push_str(&format!(
+            "FUZZIFY in{i}\n    RANGE := (0 .. 10);\n    TERM low := (0, 1) (5, 0);\n    TERM mid := TRIAN 2.5 5 7.5;\n    TERM high := (5, 0) (10, 1);\nEND_FUZZIFY\n"
+        ));
+    }
+    s.push_str("DEFUZZIFY out\n    TERM a := 0;\n    TERM b := 5;\n    TERM c := 10;\n    METHOD : COGS;\n    DEFAULT := 0;\nEND_DEFUZZIFY\n");
+    s.push_str("RULEBLOCK rules\n    AND : MIN;\n    ACCU : MAX;\n");
+    let terms = ["low", "mid", "high"];
+    let mut n = 0usize;
+    while s.len() + 200 < bytes {
+        n += 1;
+        let t = |k: usize| terms[(n / 3usize.pow(k as u32)) % 3];
+        s.push_str(&format!(
+            "    RULE {n} : IF in0 IS {} AND in1 IS {} AND (in2 IS {} OR in3 IS NOT {}) THEN out IS {} WITH 0.{};\n",
+            t(0),
+            t(1),
+            t(2),
+            t(3),
+            ["a", "b", "c"][n % 3],
+            n % 10
+        ));
+    }
+    s.push_str("END_RULEBLOCK\nEND_FUNCTION_BLOCK\n");
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("parse");
+    g.sample_size(10);
+    for mb in [1usize, 4] {
+        let text = generate(mb << 20);
+        g.throughput(Throughput::Bytes(text.len() as u64));
+        g.bench_with_input(
+            BenchmarkId::new("syntax", format!("{mb}MB")),
+            &text,
+            |b, t| b.iter(|| fcl_parser::parse_ast(t, Dialect::Tolerant).map(|f| f.blocks.len())),
+        );
+        let opts = Options {
+            dialect: Dialect::Tolerant,
+            lints: false,
+        };
+        g.bench_with_input(
+            BenchmarkId::new("load", format!("{mb}MB")),
+            &text,
+            |b, t| b.iter(|| fcl_parser::load_str(t, &opts).map(|d| d.blocks.len())),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -34,7 +34,11 @@ fn summary(d: &[Diagnostic]) -> String {
     let errors: Vec<&Diagnostic> = d.iter().filter(|d| d.is_error()).collect();
     match errors.first() {
         Some(first) if errors.len() == 1 => format!("invalid FCL: {}", first.message),
-        Some(first) => format!("invalid FCL: {} (and {} more errors)", first.message, errors.len() - 1),
+        Some(first) => format!(
+            "invalid FCL: {} (and {} more errors)",
+            first.message,
+            errors.len() - 1
+        ),
         None => "invalid FCL".to_string(),
     }
 }

@@ -367,7 +367,9 @@ mod tests {
 
     #[test]
     fn bad_numbers_and_bytes_are_errors() {
-        for s in ["5.", ".5", "16#FF", "1e", "a\u{0}b", "é", "(* open", "/* open", "1e999"] {
+        for s in [
+            "5.", ".5", "16#FF", "1e", "a\u{0}b", "é", "(* open", "/* open", "1e999",
+        ] {
             assert!(lex(s, Dialect::Tolerant).is_err(), "{s:?}");
         }
         assert!(lex("# x", Dialect::Strict).is_err());

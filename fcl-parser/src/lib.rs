@@ -95,7 +95,10 @@ impl Document {
     pub fn block(&self, name: Option<&str>) -> Result<&EngineDef, Error> {
         let found = match name {
             None => self.blocks.first(),
-            Some(n) => self.blocks.iter().find(|b| b.def.name.eq_ignore_ascii_case(n)),
+            Some(n) => self
+                .blocks
+                .iter()
+                .find(|b| b.def.name.eq_ignore_ascii_case(n)),
         };
         found.map(|b| &b.def).ok_or_else(|| Error::NoSuchBlock {
             name: name.unwrap_or("").to_string(),
@@ -113,7 +116,10 @@ const MAX_LEN: usize = u32::MAX as usize - 1;
 /// The lexical errors, or the first syntax error.
 pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File, Vec<Diagnostic>> {
     if src.len() > MAX_LEN {
-        return Err(vec![Diagnostic::error(Span::new(0, 0), "file larger than 4 GiB")]);
+        return Err(vec![Diagnostic::error(
+            Span::new(0, 0),
+            "file larger than 4 GiB",
+        )]);
     }
     let toks = lex::lex(src, dialect)?;
     parse::parse_tokens(&toks, src, dialect).map_err(|d| vec![d])
@@ -125,7 +131,8 @@ pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File, Vec<Diagnosti
 /// [`Error::Invalid`] with every error found (syntax errors stop at the first; semantic
 /// errors are all reported).
 pub fn load_str(src: &str, opts: &Options) -> Result<Document, Error> {
-    let file = parse_ast(src, opts.dialect).map_err(|diagnostics| Error::Invalid { diagnostics })?;
+    let file =
+        parse_ast(src, opts.dialect).map_err(|diagnostics| Error::Invalid { diagnostics })?;
     let mut diags = Vec::new();
     let blocks = lower::lower_file(&file, opts.dialect, &mut diags);
     if diags.iter().any(Diagnostic::is_error) {

@@ -27,7 +27,10 @@ pub fn lint(b: &LoweredBlock, _file: &File, out: &mut Vec<Diagnostic>) {
     // inputs without a range have no sensible sample value; when they feed term parameters,
     // weights or degrees, sampling the others would report nonsense
     let used = used_set(def);
-    let unsampled = def.inputs.iter().any(|v| v.range.is_none() && used.contains_key(&(v.name.clone(), None)));
+    let unsampled = def
+        .inputs
+        .iter()
+        .any(|v| v.range.is_none() && used.contains_key(&(v.name.clone(), None)));
     if rules <= EVAL_LINT_MAX_RULES && !unsampled {
         if let Ok(engine) = fuzzy::Engine::new(def.clone()) {
             coverage(b, &engine, out);
@@ -65,8 +68,16 @@ fn shape_params(s: &Shape) -> Vec<&Param> {
         | SigmoidDifference(a, b, c, d)
         | SigmoidProduct(a, b, c, d)
         | PiShape(a, b, c, d) => vec![a, b, c, d],
-        Rectangle(a, b) | Ramp(a, b) | Gaussian(a, b) | Sigmoid(a, b) | SShape(a, b)
-        | ZShape(a, b) | Cosine(a, b) | Spike(a, b) | Concave(a, b) | Binary(a, b) => vec![a, b],
+        Rectangle(a, b)
+        | Ramp(a, b)
+        | Gaussian(a, b)
+        | Sigmoid(a, b)
+        | SShape(a, b)
+        | ZShape(a, b)
+        | Cosine(a, b)
+        | Spike(a, b)
+        | Concave(a, b)
+        | Binary(a, b) => vec![a, b],
     }
 }
 
@@ -88,7 +99,12 @@ fn used_set(def: &EngineDef) -> HashMap<(String, Option<String>), ()> {
             }
         }
     }
-    for t in def.inputs.iter().flat_map(|v| &v.terms).chain(def.outputs.iter().flat_map(|v| &v.terms)) {
+    for t in def
+        .inputs
+        .iter()
+        .flat_map(|v| &v.terms)
+        .chain(def.outputs.iter().flat_map(|v| &v.terms))
+    {
         for p in shape_params(&t.shape) {
             param_uses(p, &mut add);
         }
@@ -107,8 +123,15 @@ fn unused(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
     for (name, terms, kind) in vars {
         if !used.contains_key(&(name.clone(), None)) {
             if let Some(&s) = b.spans.vars.get(name) {
-                let what = if kind == "input" { "no rule reads it" } else { "no rule concludes it" };
-                out.push(Diagnostic::warning(s, format!("{kind} `{name}` is never used")).with_label(what));
+                let what = if kind == "input" {
+                    "no rule reads it"
+                } else {
+                    "no rule concludes it"
+                };
+                out.push(
+                    Diagnostic::warning(s, format!("{kind} `{name}` is never used"))
+                        .with_label(what),
+                );
             }
             continue;
         }
@@ -116,8 +139,11 @@ fn unused(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
             if !used.contains_key(&(name.clone(), Some(t.name.clone()))) {
                 if let Some(&s) = b.spans.terms.get(&(name.clone(), t.name.clone())) {
                     out.push(
-                        Diagnostic::warning(s, format!("term `{}` of `{name}` is never used", t.name))
-                            .with_label("no rule mentions it"),
+                        Diagnostic::warning(
+                            s,
+                            format!("term `{}` of `{name}` is never used", t.name),
+                        )
+                        .with_label("no rule mentions it"),
                     );
                 }
             }
@@ -147,7 +173,11 @@ fn duplicates(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
                 continue;
             }
             for c in &r.conclusions {
-                if let Some(pc) = prev.conclusions.iter().find(|p| p.var == c.var && p.term != c.term) {
+                if let Some(pc) = prev
+                    .conclusions
+                    .iter()
+                    .find(|p| p.var == c.var && p.term != c.term)
+                {
                     out.push(
                         Diagnostic::warning(span, "contradictory rules")
                             .with_label(format!("concludes `{} IS {}` where an earlier rule with the same condition concludes `{} IS {}`", c.var, c.term, pc.var, pc.term))
@@ -201,8 +231,15 @@ fn coverage(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnostic>)
         if let (Some(&s), false) = (b.spans.vars.get(&v.name), gaps.is_empty()) {
             let text: Vec<String> = gaps.iter().map(|(a, b)| format!("[{a}, {b}]")).collect();
             out.push(
-                Diagnostic::warning(s, format!("no term of `{}` covers {} of its range", v.name, text.join(", ")))
-                    .with_label("every term has degree 0 there"),
+                Diagnostic::warning(
+                    s,
+                    format!(
+                        "no term of `{}` covers {} of its range",
+                        v.name,
+                        text.join(", ")
+                    ),
+                )
+                .with_label("every term has degree 0 there"),
             );
         }
     }
@@ -219,7 +256,11 @@ fn peak(engine: &fuzzy::Engine, def: &EngineDef, i: usize, term: usize) -> Optio
         let x = lo + (hi - lo) * k as f64 / 100.0;
         x_in[i] = x;
         ev.evaluate(&x_in, &mut outs).ok()?;
-        let d = ev.input_degrees(fuzzy::InputId(i)).get(term).copied().unwrap_or(0.0);
+        let d = ev
+            .input_degrees(fuzzy::InputId(i))
+            .get(term)
+            .copied()
+            .unwrap_or(0.0);
         if d > best.0 {
             best = (d, x);
         }
@@ -239,12 +280,21 @@ fn no_rule_fires(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnos
     for &i in &used {
         total = total.saturating_mul(def.inputs[i].terms.len());
     }
-    if total > MAX_COMBINATIONS || def.inputs.iter().any(|v| v.terms.iter().any(|t| t.shape.is_discrete())) {
+    if total > MAX_COMBINATIONS
+        || def
+            .inputs
+            .iter()
+            .any(|v| v.terms.iter().any(|t| t.shape.is_discrete()))
+    {
         return;
     }
     let peaks: Vec<Vec<f64>> = used
         .iter()
-        .map(|&i| (0..def.inputs[i].terms.len()).map(|t| peak(engine, def, i, t).unwrap_or(0.0)).collect())
+        .map(|&i| {
+            (0..def.inputs[i].terms.len())
+                .map(|t| peak(engine, def, i, t).unwrap_or(0.0))
+                .collect()
+        })
         .collect();
     let mut ev = engine.evaluator();
     let mut x_in: Vec<f64> = def.inputs.iter().map(|v| mid(v.range)).collect();
@@ -262,7 +312,12 @@ fn no_rule_fires(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnos
             let combo: Vec<String> = used
                 .iter()
                 .enumerate()
-                .map(|(k, &i)| format!("{} IS {} ({})", def.inputs[i].name, def.inputs[i].terms[idx[k]].name, x_in[i]))
+                .map(|(k, &i)| {
+                    format!(
+                        "{} IS {} ({})",
+                        def.inputs[i].name, def.inputs[i].terms[idx[k]].name, x_in[i]
+                    )
+                })
                 .collect();
             silent.push(combo.join(" AND "));
         }
@@ -278,7 +333,10 @@ fn no_rule_fires(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnos
         let span = b.spans.blocks.get(&0).copied().unwrap_or(b.span);
         let mut d = Diagnostic::warning(
             span,
-            format!("no rule fires for {} of {total} input term combinations", silent.len()),
+            format!(
+                "no rule fires for {} of {total} input term combinations",
+                silent.len()
+            ),
         )
         .with_label("the outputs fall back to their DEFAULT there");
         for s in silent.iter().take(5) {

@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use fuzzy::{
-    Conclusion, Defuzzifier, EngineDef, Expr, Hedge, InputVariable, OutputVariable, Param,
-    Rule, RuleBlock, SNorm, Shape, TNorm, TermDef,
+    Conclusion, Defuzzifier, EngineDef, Expr, Hedge, InputVariable, OutputVariable, Param, Rule,
+    RuleBlock, SNorm, Shape, TNorm, TermDef,
 };
 
 use crate::ast::*;
@@ -69,10 +69,14 @@ impl Cx<'_> {
         self.terms.get(var).and_then(|ts| term_of(ts.iter(), t))
     }
     fn first_term(&self, var: &str) -> Option<String> {
-        self.terms.get(var).and_then(|ts| ts.first().map(|d| d.name.clone()))
+        self.terms
+            .get(var)
+            .and_then(|ts| ts.first().map(|d| d.name.clone()))
     }
     fn term_list(&self, var: &str) -> String {
-        self.terms.get(var).map_or("none".to_string(), |ts| list(ts.iter().map(|d| d.name.as_str())))
+        self.terms.get(var).map_or("none".to_string(), |ts| {
+            list(ts.iter().map(|d| d.name.as_str()))
+        })
     }
 }
 
@@ -89,7 +93,10 @@ impl Cx<'_> {
 
     fn check_spelling(&mut self, id: &Ident, declared: &str, decl: Span) {
         if id.name != declared {
-            let seen = self.spellings.entry(declared.to_ascii_lowercase()).or_default();
+            let seen = self
+                .spellings
+                .entry(declared.to_ascii_lowercase())
+                .or_default();
             if !seen.contains(&id.name) {
                 seen.push(id.name.clone());
                 self.diags.push(
@@ -153,7 +160,11 @@ fn type_ok(ty: &str) -> bool {
     .any(|t| t.eq_ignore_ascii_case(ty))
 }
 
-fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>) -> Option<LoweredBlock> {
+fn lower_block(
+    fb: &FunctionBlock,
+    dialect: Dialect,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<LoweredBlock> {
     let first_error = diags.iter().filter(|d| d.is_error()).count();
     let mut cx = Cx {
         diags,
@@ -186,8 +197,11 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 if let Some(prev) = cx.syms.get(&key) {
                     let prev = prev.span;
                     cx.err(
-                        Diagnostic::error(n.span, format!("variable `{}` is declared twice", n.name))
-                            .with_note_at(prev, "first declared here"),
+                        Diagnostic::error(
+                            n.span,
+                            format!("variable `{}` is declared twice", n.name),
+                        )
+                        .with_note_at(prev, "first declared here"),
                     );
                     continue;
                 }
@@ -235,9 +249,12 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
     // locals without a constant value are set from outside, like inputs
     for (n, decl) in late_inputs {
         cx.err(
-            Diagnostic::warning(n.span, format!("local `{}` has no constant initial value", n.name))
-                .with_label("it becomes an engine input, set at each evaluation")
-                .with_note_at(decl, "declared here"),
+            Diagnostic::warning(
+                n.span,
+                format!("local `{}` has no constant initial value", n.name),
+            )
+            .with_label("it becomes an engine input, set at each evaluation")
+            .with_note_at(decl, "declared here"),
         );
         inputs.push(InputVariable::unbounded(n.name.clone()));
         input_ranges.push(None);
@@ -260,28 +277,43 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
         match item {
             FbItem::Fuzzify(b) => {
                 let idx = match cx.lookup(&b.var) {
-                    Some(Sym { kind: SymKind::Input(i), .. }) => i,
+                    Some(Sym {
+                        kind: SymKind::Input(i),
+                        ..
+                    }) => i,
                     Some(s) => {
                         cx.err(
-                            Diagnostic::error(b.var.span, format!("FUZZIFY `{}`: not an input variable", b.var.name))
-                                .with_note_at(s.span, "declared here; FUZZIFY is for VAR_INPUT, DEFUZZIFY for VAR_OUTPUT"),
+                            Diagnostic::error(
+                                b.var.span,
+                                format!("FUZZIFY `{}`: not an input variable", b.var.name),
+                            )
+                            .with_note_at(
+                                s.span,
+                                "declared here; FUZZIFY is for VAR_INPUT, DEFUZZIFY for VAR_OUTPUT",
+                            ),
                         );
                         continue;
                     }
                     None => {
                         let names = cx.names_of(|k| matches!(k, SymKind::Input(_)));
                         cx.err(
-                            Diagnostic::error(b.var.span, format!("FUZZIFY `{}`: no such input variable", b.var.name))
-                                .with_label("not declared in VAR_INPUT")
-                                .with_note(format!("the inputs are: {names}")),
+                            Diagnostic::error(
+                                b.var.span,
+                                format!("FUZZIFY `{}`: no such input variable", b.var.name),
+                            )
+                            .with_label("not declared in VAR_INPUT")
+                            .with_note(format!("the inputs are: {names}")),
                         );
                         continue;
                     }
                 };
                 if let Some(prev) = fuzzified.insert(idx, b.span) {
                     cx.err(
-                        Diagnostic::error(b.var.span, format!("second FUZZIFY block for `{}`", b.var.name))
-                            .with_note_at(prev, "the first one is here"),
+                        Diagnostic::error(
+                            b.var.span,
+                            format!("second FUZZIFY block for `{}`", b.var.name),
+                        )
+                        .with_note_at(prev, "the first one is here"),
                     );
                     continue;
                 }
@@ -290,13 +322,18 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 for it in &b.items {
                     match it {
                         VarItem::Term(t) => {
-                            if let Some(td) = lower_term(&mut cx, t, &name, &mut spans, &inputs[idx].terms) {
+                            if let Some(td) =
+                                lower_term(&mut cx, t, &name, &mut spans, &inputs[idx].terms)
+                            {
                                 inputs[idx].terms.push(td);
                             }
                         }
                         VarItem::Range(r) => {
                             if range.is_some() {
-                                cx.err(Diagnostic::error(r.span, format!("second RANGE for `{name}`")));
+                                cx.err(Diagnostic::error(
+                                    r.span,
+                                    format!("second RANGE for `{name}`"),
+                                ));
                             }
                             range = Some(r.clone());
                         }
@@ -306,8 +343,13 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                                 if w.is("RANGE") {
                                     inputs[idx].lock_range = true;
                                 } else {
-                                    cx.err(Diagnostic::error(w.span, format!("unknown LOCK `{}` for an input", w.name))
-                                        .with_note("inputs can only be locked to their RANGE"));
+                                    cx.err(
+                                        Diagnostic::error(
+                                            w.span,
+                                            format!("unknown LOCK `{}` for an input", w.name),
+                                        )
+                                        .with_note("inputs can only be locked to their RANGE"),
+                                    );
                                 }
                             }
                         }
@@ -321,28 +363,40 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
             }
             FbItem::Defuzzify(b) => {
                 let idx = match cx.lookup(&b.var) {
-                    Some(Sym { kind: SymKind::Output(i), .. }) => i,
+                    Some(Sym {
+                        kind: SymKind::Output(i),
+                        ..
+                    }) => i,
                     Some(s) => {
                         cx.err(
-                            Diagnostic::error(b.var.span, format!("DEFUZZIFY `{}`: not an output variable", b.var.name))
-                                .with_note_at(s.span, "declared here; DEFUZZIFY is for VAR_OUTPUT"),
+                            Diagnostic::error(
+                                b.var.span,
+                                format!("DEFUZZIFY `{}`: not an output variable", b.var.name),
+                            )
+                            .with_note_at(s.span, "declared here; DEFUZZIFY is for VAR_OUTPUT"),
                         );
                         continue;
                     }
                     None => {
                         let names = cx.names_of(|k| matches!(k, SymKind::Output(_)));
                         cx.err(
-                            Diagnostic::error(b.var.span, format!("DEFUZZIFY `{}`: no such output variable", b.var.name))
-                                .with_label("not declared in VAR_OUTPUT")
-                                .with_note(format!("the outputs are: {names}")),
+                            Diagnostic::error(
+                                b.var.span,
+                                format!("DEFUZZIFY `{}`: no such output variable", b.var.name),
+                            )
+                            .with_label("not declared in VAR_OUTPUT")
+                            .with_note(format!("the outputs are: {names}")),
                         );
                         continue;
                     }
                 };
                 if let Some(prev) = defuzzified.insert(idx, b.span) {
                     cx.err(
-                        Diagnostic::error(b.var.span, format!("second DEFUZZIFY block for `{}`", b.var.name))
-                            .with_note_at(prev, "the first one is here"),
+                        Diagnostic::error(
+                            b.var.span,
+                            format!("second DEFUZZIFY block for `{}`", b.var.name),
+                        )
+                        .with_note_at(prev, "the first one is here"),
                     );
                     continue;
                 }
@@ -353,32 +407,46 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 for it in &b.items {
                     match it {
                         VarItem::Term(t) => {
-                            if let Some(td) = lower_term(&mut cx, t, &name, &mut spans, &outputs[idx].terms) {
+                            if let Some(td) =
+                                lower_term(&mut cx, t, &name, &mut spans, &outputs[idx].terms)
+                            {
                                 outputs[idx].terms.push(td);
                             }
                         }
                         VarItem::Range(r) => {
                             if range.is_some() {
-                                cx.err(Diagnostic::error(r.span, format!("second RANGE for `{name}`")));
+                                cx.err(Diagnostic::error(
+                                    r.span,
+                                    format!("second RANGE for `{name}`"),
+                                ));
                             }
                             range = Some(r.clone());
                         }
                         VarItem::Method(m, s) => {
                             if method.is_some() {
-                                cx.err(Diagnostic::error(*s, "second METHOD in this DEFUZZIFY block"));
+                                cx.err(Diagnostic::error(
+                                    *s,
+                                    "second METHOD in this DEFUZZIFY block",
+                                ));
                             }
                             method = Some(*s);
                             match defuzzifier(&m.name) {
                                 Some(d) => outputs[idx].defuzzifier = d,
                                 None => cx.err(
-                                    Diagnostic::error(m.span, format!("unknown defuzzification method `{}`", m.name))
-                                        .with_note("valid methods: COG, COGS, COA, LM, RM, MM, COGSS"),
+                                    Diagnostic::error(
+                                        m.span,
+                                        format!("unknown defuzzification method `{}`", m.name),
+                                    )
+                                    .with_note("valid methods: COG, COGS, COA, LM, RM, MM, COGSS"),
                                 ),
                             }
                         }
                         VarItem::Default(d) => {
                             if default_seen {
-                                cx.err(Diagnostic::error(d.span, "second DEFAULT in this DEFUZZIFY block"));
+                                cx.err(Diagnostic::error(
+                                    d.span,
+                                    "second DEFAULT in this DEFUZZIFY block",
+                                ));
                             }
                             default_seen = true;
                             outputs[idx].hold_previous = d.nc;
@@ -387,15 +455,26 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                                 Some(Value::Number(v, _)) if v.is_nan() => None,
                                 Some(Value::Number(v, s)) => {
                                     if !v.is_finite() {
-                                        cx.err(Diagnostic::error(*s, "DEFAULT must be a finite number, `nan` or NC"));
+                                        cx.err(Diagnostic::error(
+                                            *s,
+                                            "DEFAULT must be a finite number, `nan` or NC",
+                                        ));
                                     }
                                     Some(*v)
                                 }
                                 Some(Value::Var(id)) => match cx.lookup(id) {
-                                    Some(Sym { kind: SymKind::Const(c), .. }) => Some(c),
+                                    Some(Sym {
+                                        kind: SymKind::Const(c),
+                                        ..
+                                    }) => Some(c),
                                     _ => {
-                                        cx.err(Diagnostic::error(id.span, "DEFAULT must be a number or NC")
-                                            .with_label("variables are not allowed here"));
+                                        cx.err(
+                                            Diagnostic::error(
+                                                id.span,
+                                                "DEFAULT must be a number or NC",
+                                            )
+                                            .with_label("variables are not allowed here"),
+                                        );
                                         None
                                     }
                                 },
@@ -415,8 +494,13 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                                 } else if w.is("RANGE") {
                                     outputs[idx].lock_range = true;
                                 } else {
-                                    cx.err(Diagnostic::error(w.span, format!("unknown LOCK `{}`", w.name))
-                                        .with_note("valid: PREVIOUS, RANGE"));
+                                    cx.err(
+                                        Diagnostic::error(
+                                            w.span,
+                                            format!("unknown LOCK `{}`", w.name),
+                                        )
+                                        .with_note("valid: PREVIOUS, RANGE"),
+                                    );
                                 }
                             }
                         }
@@ -431,9 +515,12 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 }
                 if !default_seen {
                     cx.err(
-                        Diagnostic::warning(b.var.span, format!("DEFUZZIFY `{name}` has no DEFAULT"))
-                            .with_label("when no rule is active the output has no value (NaN)")
-                            .with_note("add e.g. `DEFAULT := 0;` or `DEFAULT := NC;`"),
+                        Diagnostic::warning(
+                            b.var.span,
+                            format!("DEFUZZIFY `{name}` has no DEFAULT"),
+                        )
+                        .with_label("when no rule is active the output has no value (NaN)")
+                        .with_note("add e.g. `DEFAULT := 0;` or `DEFAULT := NC;`"),
                     );
                 }
                 if let Some(r) = range {
@@ -469,7 +556,9 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
     let mut blocks: Vec<RuleBlock> = Vec::new();
     let mut block_names: HashMap<String, Span> = HashMap::new();
     for item in &fb.items {
-        let FbItem::RuleBlock(rb) = item else { continue };
+        let FbItem::RuleBlock(rb) = item else {
+            continue;
+        };
         let bi = blocks.len();
         let name = rb.name.as_ref().map_or(String::new(), |n| n.name.clone());
         if let Some(n) = &rb.name {
@@ -515,8 +604,11 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                     if let Some(l) = &r.label {
                         if let Some(prev) = labels.insert(l.name.to_ascii_lowercase(), l.span) {
                             cx.err(
-                                Diagnostic::error(l.span, format!("duplicate rule number `{}`", l.name))
-                                    .with_note_at(prev, "first used here"),
+                                Diagnostic::error(
+                                    l.span,
+                                    format!("duplicate rule number `{}`", l.name),
+                                )
+                                .with_note_at(prev, "first used here"),
                             );
                         }
                     }
@@ -543,9 +635,16 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 block.or = o;
                 if a.dual() != o {
                     cx.err(
-                        Diagnostic::error(so, format!("OR {} is not the De Morgan partner of AND {}", snorm_name(o), tnorm_name(a)))
-                            .with_label(format!("expected OR : {};", snorm_name(a.dual())))
-                            .with_note_at(sa, "the AND operator is declared here"),
+                        Diagnostic::error(
+                            so,
+                            format!(
+                                "OR {} is not the De Morgan partner of AND {}",
+                                snorm_name(o),
+                                tnorm_name(a)
+                            ),
+                        )
+                        .with_label(format!("expected OR : {};", snorm_name(a.dual())))
+                        .with_note_at(sa, "the AND operator is declared here"),
                     );
                 }
             }
@@ -557,15 +656,26 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
                 block.or = o;
                 match o.dual() {
                     Some(t) => block.and = t,
-                    None => cx.err(Diagnostic::error(s, format!("{} has no De Morgan partner and cannot be an OR operator", snorm_name(o)))),
+                    None => cx.err(Diagnostic::error(
+                        s,
+                        format!(
+                            "{} has no De Morgan partner and cannot be an OR operator",
+                            snorm_name(o)
+                        ),
+                    )),
                 }
             }
             (None, None) => {
-                let uses = rb.items.iter().any(|it| matches!(it, RuleBlockItem::Rule(r) if uses_connective(&r.condition)));
+                let uses = rb.items.iter().any(
+                    |it| matches!(it, RuleBlockItem::Rule(r) if uses_connective(&r.condition)),
+                );
                 if uses {
                     cx.err(
-                        Diagnostic::warning(rb.keyword, "no AND/OR operator declared; MIN/MAX are used")
-                            .with_note("add `AND : MIN;` to say so"),
+                        Diagnostic::warning(
+                            rb.keyword,
+                            "no AND/OR operator declared; MIN/MAX are used",
+                        )
+                        .with_note("add `AND : MIN;` to say so"),
                     );
                 }
             }
@@ -579,9 +689,16 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
         }
         let used_by: Vec<&RuleBlock> = blocks
             .iter()
-            .filter(|b| b.rules.iter().any(|r| r.conclusions.iter().any(|c| c.var == o.name)))
+            .filter(|b| {
+                b.rules
+                    .iter()
+                    .any(|r| r.conclusions.iter().any(|c| c.var == o.name))
+            })
             .collect();
-        if !used_by.is_empty() && used_by.iter().all(|b| b.accumulation.is_none()) && !o.defuzzifier.is_weighted() {
+        if !used_by.is_empty()
+            && used_by.iter().all(|b| b.accumulation.is_none())
+            && !o.defuzzifier.is_weighted()
+        {
             let span = spans.vars.get(&o.name).copied().unwrap_or(fb.keyword);
             cx.diags.push(
                 Diagnostic::warning(span, format!("no ACCU for `{}`; MAX is used", o.name))
@@ -593,10 +710,22 @@ fn lower_block(fb: &FunctionBlock, dialect: Dialect, diags: &mut Vec<Diagnostic>
         let Some(acc) = b.accumulation else { continue };
         for (oi, o) in outputs.iter().enumerate() {
             if let Some((oa, os)) = out_accu[oi] {
-                if oa != acc && b.rules.iter().any(|r| r.conclusions.iter().any(|c| c.var == o.name)) {
+                if oa != acc
+                    && b.rules
+                        .iter()
+                        .any(|r| r.conclusions.iter().any(|c| c.var == o.name))
+                {
                     cx.diags.push(
-                        Diagnostic::error(os, format!("ACCU {} for `{}` disagrees with ACCU {} of the rule block", snorm_name(oa), o.name, snorm_name(acc)))
-                            .with_note_at(spans.blocks[&bi], "the rule block is here"),
+                        Diagnostic::error(
+                            os,
+                            format!(
+                                "ACCU {} for `{}` disagrees with ACCU {} of the rule block",
+                                snorm_name(oa),
+                                o.name,
+                                snorm_name(acc)
+                            ),
+                        )
+                        .with_note_at(spans.blocks[&bi], "the rule block is here"),
                     );
                 }
             }
@@ -663,10 +792,13 @@ pub fn engine_error(e: &fuzzy::Error, spans: &SpanMap, fallback: Span) -> Diagno
 fn lower_range(cx: &mut Cx<'_>, r: &RangeDecl) -> Option<(f64, f64)> {
     let lo = const_value(cx, &r.lo)?;
     let hi = const_value(cx, &r.hi)?;
-    if !(lo < hi) || !lo.is_finite() || !hi.is_finite() {
+    if lo >= hi || lo.is_nan() || hi.is_nan() || !lo.is_finite() || !hi.is_finite() {
         cx.err(
-            Diagnostic::error(r.span, format!("RANGE ({lo} .. {hi}) is empty or not finite"))
-                .with_label("need finite min < max"),
+            Diagnostic::error(
+                r.span,
+                format!("RANGE ({lo} .. {hi}) is empty or not finite"),
+            )
+            .with_label("need finite min < max"),
         );
         return None;
     }
@@ -677,9 +809,15 @@ fn const_value(cx: &mut Cx<'_>, v: &Value) -> Option<f64> {
     match v {
         Value::Number(x, _) => Some(*x),
         Value::Var(id) => match cx.lookup(id) {
-            Some(Sym { kind: SymKind::Const(c), .. }) => Some(c),
+            Some(Sym {
+                kind: SymKind::Const(c),
+                ..
+            }) => Some(c),
             _ => {
-                cx.err(Diagnostic::error(id.span, "expected a number").with_label("variables are not allowed here"));
+                cx.err(
+                    Diagnostic::error(id.span, "expected a number")
+                        .with_label("variables are not allowed here"),
+                );
                 None
             }
         },
@@ -697,13 +835,27 @@ fn param(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<Param> {
             Some(Param::Value(*x))
         }
         Value::Var(id) => match cx.lookup(id) {
-            Some(Sym { kind: SymKind::Const(c), .. }) => Some(Param::Value(c)),
-            Some(Sym { kind: SymKind::Input(_), name, .. }) => Some(Param::Input(name)),
-            Some(Sym { kind: SymKind::Output(_), span, .. }) => {
+            Some(Sym {
+                kind: SymKind::Const(c),
+                ..
+            }) => Some(Param::Value(c)),
+            Some(Sym {
+                kind: SymKind::Input(_),
+                name,
+                ..
+            }) => Some(Param::Input(name)),
+            Some(Sym {
+                kind: SymKind::Output(_),
+                span,
+                ..
+            }) => {
                 cx.err(
-                    Diagnostic::error(id.span, format!("{what} `{}` is an output variable", id.name))
-                        .with_label("only inputs and locals can be parameters")
-                        .with_note_at(span, "declared here"),
+                    Diagnostic::error(
+                        id.span,
+                        format!("{what} `{}` is an output variable", id.name),
+                    )
+                    .with_label("only inputs and locals can be parameters")
+                    .with_note_at(span, "declared here"),
                 );
                 None
             }
@@ -720,10 +872,25 @@ fn param(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<Param> {
     }
 }
 
-fn lower_term(cx: &mut Cx<'_>, t: &TermDecl, var: &str, spans: &mut SpanMap, existing: &[TermDef]) -> Option<TermDef> {
-    if let Some(prev) = existing.iter().find(|e| e.name.eq_ignore_ascii_case(&t.name.name)) {
-        let prev_span = spans.terms.get(&(var.to_string(), prev.name.clone())).copied();
-        let mut d = Diagnostic::error(t.name.span, format!("`{var}` has two terms named `{}`", t.name.name));
+fn lower_term(
+    cx: &mut Cx<'_>,
+    t: &TermDecl,
+    var: &str,
+    spans: &mut SpanMap,
+    existing: &[TermDef],
+) -> Option<TermDef> {
+    if let Some(prev) = existing
+        .iter()
+        .find(|e| e.name.eq_ignore_ascii_case(&t.name.name))
+    {
+        let prev_span = spans
+            .terms
+            .get(&(var.to_string(), prev.name.clone()))
+            .copied();
+        let mut d = Diagnostic::error(
+            t.name.span,
+            format!("`{var}` has two terms named `{}`", t.name.name),
+        );
         if let Some(p) = prev_span {
             d = d.with_note_at(p, "the first one is here");
         }
@@ -731,10 +898,13 @@ fn lower_term(cx: &mut Cx<'_>, t: &TermDecl, var: &str, spans: &mut SpanMap, exi
         return None;
     }
     let Some((shape, height)) = lower_membership(cx, &t.mf, &t.name) else {
-        cx.broken.insert((var.to_string(), t.name.name.to_ascii_lowercase()));
+        cx.broken
+            .insert((var.to_string(), t.name.name.to_ascii_lowercase()));
         return None;
     };
-    spans.terms.insert((var.to_string(), t.name.name.clone()), t.span);
+    spans
+        .terms
+        .insert((var.to_string(), t.name.name.clone()), t.span);
     Some(TermDef {
         name: t.name.name.clone(),
         shape,
@@ -744,13 +914,18 @@ fn lower_term(cx: &mut Cx<'_>, t: &TermDecl, var: &str, spans: &mut SpanMap, exi
 
 fn lower_membership(cx: &mut Cx<'_>, mf: &Membership, term: &Ident) -> Option<(Shape, f64)> {
     match mf {
-        Membership::Singleton(v) => Some((Shape::Singleton(param(cx, v, "a singleton position")?), 1.0)),
+        Membership::Singleton(v) => {
+            Some((Shape::Singleton(param(cx, v, "a singleton position")?), 1.0))
+        }
         Membership::Points(pts) => Some((Shape::Points(points(cx, pts)?), 1.0)),
         Membership::Function { span, .. } => {
             cx.err(
-                Diagnostic::error(*span, format!("term `{}`: Function terms are not supported", term.name))
-                    .with_label("the engine has no expression terms")
-                    .with_note("approximate it with a point list or singletons"),
+                Diagnostic::error(
+                    *span,
+                    format!("term `{}`: Function terms are not supported", term.name),
+                )
+                .with_label("the engine has no expression terms")
+                .with_note("approximate it with a point list or singletons"),
             );
             None
         }
@@ -769,8 +944,11 @@ fn points(cx: &mut Cx<'_>, pts: &[Point]) -> Option<Vec<(Param, Param)>> {
             if let Some((px, ps)) = prev_x {
                 if *xv < px {
                     cx.err(
-                        Diagnostic::error(p.span, format!("points must be in ascending x: {xv} comes after {px}"))
-                            .with_note_at(ps, "the previous point"),
+                        Diagnostic::error(
+                            p.span,
+                            format!("points must be in ascending x: {xv} comes after {px}"),
+                        )
+                        .with_note_at(ps, "the previous point"),
                     );
                     ok = false;
                 }
@@ -779,7 +957,10 @@ fn points(cx: &mut Cx<'_>, pts: &[Point]) -> Option<Vec<(Param, Param)>> {
         }
         if let Some(Param::Value(yv)) = &y {
             if !(0.0..=1.0).contains(yv) {
-                cx.err(Diagnostic::error(p.y.span(), format!("degree {yv} is outside [0, 1]")));
+                cx.err(Diagnostic::error(
+                    p.y.span(),
+                    format!("degree {yv} is outside [0, 1]"),
+                ));
                 ok = false;
             }
         }
@@ -807,14 +988,30 @@ const SHAPE_SIGS: &[(&str, bool, &[&str])] = &[
     ("Concave", false, &["inflection", "end"]),
     ("Constant", false, &["value"]),
     ("Gaussian", false, &["mean", "sigma"]),
-    ("GaussianProduct", false, &["meanA", "sigmaA", "meanB", "sigmaB"]),
-    ("PiShape", false, &["bottomLeft", "topLeft", "topRight", "bottomRight"]),
+    (
+        "GaussianProduct",
+        false,
+        &["meanA", "sigmaA", "meanB", "sigmaB"],
+    ),
+    (
+        "PiShape",
+        false,
+        &["bottomLeft", "topLeft", "topRight", "bottomRight"],
+    ),
     ("Ramp", false, &["start", "end"]),
     ("Rectangle", false, &["start", "end"]),
     ("SShape", false, &["start", "end"]),
     ("Sigmoid", false, &["inflection", "slope"]),
-    ("SigmoidDifference", false, &["left", "rising", "falling", "right"]),
-    ("SigmoidProduct", false, &["left", "rising", "falling", "right"]),
+    (
+        "SigmoidDifference",
+        false,
+        &["left", "rising", "falling", "right"],
+    ),
+    (
+        "SigmoidProduct",
+        false,
+        &["left", "rising", "falling", "right"],
+    ),
     ("Spike", false, &["center", "width"]),
     ("Trapezoid", false, &["a", "b", "c", "d"]),
     ("Triangle", false, &["a", "b", "c"]),
@@ -832,17 +1029,30 @@ fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> 
             })
             .collect();
         if args.len() < 2 {
-            cx.err(Diagnostic::error(name.span, format!("{} needs (x, degree) pairs", name.name)));
+            cx.err(Diagnostic::error(
+                name.span,
+                format!("{} needs (x, degree) pairs", name.name),
+            ));
             return None;
         }
         // fuzzylite: an odd trailing number is the term's height
         let (pts, h) = if args.len() % 2 == 1 {
-            (&pts[..pts.len() - 1], const_value(cx, &args[args.len() - 1])?)
+            (
+                &pts[..pts.len() - 1],
+                const_value(cx, &args[args.len() - 1])?,
+            )
         } else {
             (&pts[..], 1.0)
         };
         let p = points(cx, pts)?;
-        return Some((if name.is("SINGLETONS") { Shape::Singletons(p) } else { Shape::Points(p) }, h));
+        return Some((
+            if name.is("SINGLETONS") {
+                Shape::Singletons(p)
+            } else {
+                Shape::Points(p)
+            },
+            h,
+        ));
     }
     if name.is("Linear") {
         cx.err(
@@ -851,15 +1061,27 @@ fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> 
         );
         return None;
     }
-    let sig = SHAPE_SIGS
-        .iter()
-        .find(|(k, exact, _)| if *exact { *k == name.name } else { k.eq_ignore_ascii_case(&name.name) })?;
+    let sig = SHAPE_SIGS.iter().find(|(k, exact, _)| {
+        if *exact {
+            *k == name.name
+        } else {
+            k.eq_ignore_ascii_case(&name.name)
+        }
+    })?;
     let n = sig.2.len();
     // fuzzylite writes an optional height after the parameters
     if args.len() != n && args.len() != n + 1 {
         cx.err(
-            Diagnostic::error(name.span, format!("{} takes {n} parameters ({}), found {}", sig.0, sig.2.join(", "), args.len()))
-                .with_label("wrong number of parameters"),
+            Diagnostic::error(
+                name.span,
+                format!(
+                    "{} takes {n} parameters ({}), found {}",
+                    sig.0,
+                    sig.2.join(", "),
+                    args.len()
+                ),
+            )
+            .with_label("wrong number of parameters"),
         );
         return None;
     }
@@ -892,8 +1114,10 @@ fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> 
         "COSINE" => match scale(p(0), 2.0) {
             Some(w) => Shape::Cosine(p(1), w),
             None => {
-                cx.err(Diagnostic::error(args[0].span(), "COSINE's width must be a constant")
-                    .with_note("use fuzzylite's `Cosine center width` for a variable width"));
+                cx.err(
+                    Diagnostic::error(args[0].span(), "COSINE's width must be a constant")
+                        .with_note("use fuzzylite's `Cosine center width` for a variable width"),
+                );
                 return None;
             }
         },
@@ -951,7 +1175,10 @@ fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<Param> {
     let p = param(cx, w, "a weight")?;
     if let Param::Value(v) = p {
         if !(0.0..=1.0).contains(&v) {
-            cx.err(Diagnostic::error(w.span(), format!("weight {v} is outside [0, 1]")));
+            cx.err(Diagnostic::error(
+                w.span(),
+                format!("weight {v} is outside [0, 1]"),
+            ));
             return None;
         }
     }
@@ -967,7 +1194,10 @@ fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
         "seldom" => Hedge::Seldom,
         "any" => Hedge::Any,
         _ => {
-            cx.err(Diagnostic::error(h.span, format!("unknown hedge `{}`", h.name)));
+            cx.err(Diagnostic::error(
+                h.span,
+                format!("unknown hedge `{}`", h.name),
+            ));
             return None;
         }
     })
@@ -975,7 +1205,9 @@ fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
 
 fn term_of<'t>(terms: impl Iterator<Item = &'t TermDef>, t: &Ident) -> Option<String> {
     let v: Vec<&TermDef> = terms.collect();
-    v.iter().find(|d| d.name.eq_ignore_ascii_case(&t.name)).map(|d| d.name.clone())
+    v.iter()
+        .find(|d| d.name.eq_ignore_ascii_case(&t.name))
+        .map(|d| d.name.clone())
 }
 
 fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
@@ -988,12 +1220,22 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
         }
         CondKind::Not(x) => Some(Expr::Not(Box::new(cond(cx, x)?))),
         CondKind::Var(id) => match cx.lookup(id) {
-            Some(Sym { kind: SymKind::Input(_), name, .. }) => Some(Expr::Var(name)),
+            Some(Sym {
+                kind: SymKind::Input(_),
+                name,
+                ..
+            }) => Some(Expr::Var(name)),
             other => {
-                let mut d = Diagnostic::error(id.span, format!("`{}` is not an input variable", id.name))
-                    .with_label("a bare variable in a condition must be an input holding a degree");
+                let mut d =
+                    Diagnostic::error(id.span, format!("`{}` is not an input variable", id.name))
+                        .with_label(
+                            "a bare variable in a condition must be an input holding a degree",
+                        );
                 if other.is_none() {
-                    d = d.with_note(format!("the inputs are: {}", cx.names_of(|k| matches!(k, SymKind::Input(_)))));
+                    d = d.with_note(format!(
+                        "the inputs are: {}",
+                        cx.names_of(|k| matches!(k, SymKind::Input(_)))
+                    ));
                 }
                 cx.err(d);
                 None
@@ -1041,14 +1283,22 @@ fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Opt
             hs.push(Hedge::Any);
             first.unwrap_or_default()
         }
-        None if cx.broken.contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) => return None,
+        None if cx
+            .broken
+            .contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) =>
+        {
+            return None
+        }
         None => {
             let names = cx.term_list(&sym.name);
             cx.err(
-                Diagnostic::error(term.span, format!("`{}` has no term `{}`", sym.name, term.name))
-                    .with_label("unknown term")
-                    .with_note(format!("the terms of `{}` are: {names}", sym.name))
-                    .with_note_at(sym.span, "the variable is declared here"),
+                Diagnostic::error(
+                    term.span,
+                    format!("`{}` has no term `{}`", sym.name, term.name),
+                )
+                .with_label("unknown term")
+                .with_note(format!("the terms of `{}` are: {names}", sym.name))
+                .with_note_at(sym.span, "the variable is declared here"),
             );
             return None;
         }
@@ -1109,9 +1359,12 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
     };
     let SymKind::Output(_) = sym.kind else {
         cx.err(
-            Diagnostic::error(c.var.span, format!("`{}` is not an output variable", c.var.name))
-                .with_label("conclusions set outputs")
-                .with_note_at(sym.span, "declared here"),
+            Diagnostic::error(
+                c.var.span,
+                format!("`{}` is not an output variable", c.var.name),
+            )
+            .with_label("conclusions set outputs")
+            .with_note_at(sym.span, "declared here"),
         );
         return None;
     };
@@ -1123,16 +1376,23 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         return None;
     };
     let found = cx.find_term(&sym.name, term);
-    if found.is_none() && cx.broken.contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) {
+    if found.is_none()
+        && cx
+            .broken
+            .contains(&(sym.name.clone(), term.name.to_ascii_lowercase()))
+    {
         return None;
     }
     let Some(tn) = found else {
         let names = cx.term_list(&sym.name);
         cx.err(
-            Diagnostic::error(term.span, format!("`{}` has no term `{}`", sym.name, term.name))
-                .with_label("unknown term")
-                .with_note(format!("the terms of `{}` are: {names}", sym.name))
-                .with_note_at(sym.span, "the variable is declared here"),
+            Diagnostic::error(
+                term.span,
+                format!("`{}` has no term `{}`", sym.name, term.name),
+            )
+            .with_label("unknown term")
+            .with_note(format!("the terms of `{}` are: {names}", sym.name))
+            .with_note_at(sym.span, "the variable is declared here"),
         );
         return None;
     };
@@ -1155,11 +1415,13 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
     })
 }
 
-const TNORM_NAMES: &str = "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: HPROD, DPROD, EPROD, NMIN)";
+const TNORM_NAMES: &str =
+    "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: HPROD, DPROD, EPROD, NMIN)";
 const SNORM_NAMES: &str = "MAX, ASUM, BSUM, NSUM, PROBOR, SUM, DMAX, NIPMAX, EINSTEIN, HAMACHER (fuzzylite: ESUM, DSUM, HSUM, NMAX)";
 
 fn unknown_alg(a: &Ident, what: &str, valid: &str) -> Diagnostic {
-    Diagnostic::error(a.span, format!("unknown {what} `{}`", a.name)).with_note(format!("valid: {valid}"))
+    Diagnostic::error(a.span, format!("unknown {what} `{}`", a.name))
+        .with_note(format!("valid: {valid}"))
 }
 
 /// T-norm by FCL name (IEC, jFuzzyLogic and fuzzylite spellings).

@@ -78,7 +78,9 @@ fn term(t: &TermDef) -> String {
         Shape::Gaussian2(a, b, c, d) => format!("GaussianProduct {}", args(&[a, b, c, d])),
         Shape::Bell(a, b, c) => format!("Bell {}", args(&[a, b, c])),
         Shape::Sigmoid(a, b) => format!("Sigmoid {}", args(&[a, b])),
-        Shape::SigmoidDifference(a, b, c, d) => format!("SigmoidDifference {}", args(&[a, b, c, d])),
+        Shape::SigmoidDifference(a, b, c, d) => {
+            format!("SigmoidDifference {}", args(&[a, b, c, d]))
+        }
         Shape::SigmoidProduct(a, b, c, d) => format!("SigmoidProduct {}", args(&[a, b, c, d])),
         Shape::SShape(a, b) => format!("SShape {}", args(&[a, b])),
         Shape::ZShape(a, b) => format!("ZShape {}", args(&[a, b])),
@@ -169,7 +171,11 @@ fn range(r: Option<(f64, f64)>) -> Option<String> {
 /// Writes a single engine definition as one FUNCTION_BLOCK.
 pub fn write(def: &EngineDef) -> String {
     let mut s = String::new();
-    let name = if def.name.is_empty() { "engine" } else { &def.name };
+    let name = if def.name.is_empty() {
+        "engine"
+    } else {
+        &def.name
+    };
     let _ = writeln!(s, "FUNCTION_BLOCK {name}\n");
     if !def.inputs.is_empty() {
         s.push_str("VAR_INPUT\n");
@@ -282,7 +288,10 @@ pub fn rule_text(r: &Rule) -> String {
     }
     // a WITH at the end of the rule weighs the rule, so when the last subconclusion has its
     // own weight the rule's weight follows it even if it is 1
-    let last_own = r.conclusions.last().is_some_and(|c| c.weight != Param::Value(1.0));
+    let last_own = r
+        .conclusions
+        .last()
+        .is_some_and(|c| c.weight != Param::Value(1.0));
     if r.weight != Param::Value(1.0) || last_own {
         let _ = write!(s, " WITH {}", param(&r.weight));
     }

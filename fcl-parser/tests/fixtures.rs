@@ -20,7 +20,9 @@ use fcl_parser::diagnostic::{render, Style};
 use fcl_parser::{Dialect, Options};
 
 fn dir(kind: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(kind)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(kind)
 }
 
 fn fcl_files(kind: &str) -> Vec<PathBuf> {
@@ -34,7 +36,10 @@ fn fcl_files(kind: &str) -> Vec<PathBuf> {
 }
 
 fn dialect_of(p: &Path) -> Dialect {
-    let n = p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let n = p
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
     if n.starts_with("strict_") {
         Dialect::Strict
     } else if n.starts_with("jfl_") {
@@ -49,7 +54,9 @@ fn bless() -> bool {
 }
 
 fn name(p: &Path) -> String {
-    p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default()
+    p.file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default()
 }
 
 fn compare_text(path: &Path, actual: &str, failures: &mut Vec<String>) {
@@ -63,7 +70,10 @@ fn compare_text(path: &Path, actual: &str, failures: &mut Vec<String>) {
             "{}: output differs\n--- expected\n{expected}--- actual\n{actual}",
             path.display()
         )),
-        Err(_) => failures.push(format!("{}: missing (run with BLESS=1)\n{actual}", path.display())),
+        Err(_) => failures.push(format!(
+            "{}: missing (run with BLESS=1)\n{actual}",
+            path.display()
+        )),
     }
 }
 
@@ -99,7 +109,11 @@ fn lint_fixtures_render_expected_warnings() {
             lints: true,
         };
         match fcl_parser::load_bytes(&bytes, &opts) {
-            Err(e) => failures.push(format!("{}: {}", f.display(), e.render(&bytes, &name(&f), Style::plain()))),
+            Err(e) => failures.push(format!(
+                "{}: {}",
+                f.display(),
+                e.render(&bytes, &name(&f), Style::plain())
+            )),
             Ok(doc) => {
                 assert!(!doc.warnings.is_empty(), "{}: no warnings", f.display());
                 let text = render(&doc.warnings, &bytes, &name(&f), Style::plain());
@@ -121,7 +135,8 @@ fn parse_num(s: &str) -> f64 {
     if s.eq_ignore_ascii_case("nan") {
         f64::NAN
     } else {
-        s.parse().unwrap_or_else(|_| panic!("bad number `{s}` in grid"))
+        s.parse()
+            .unwrap_or_else(|_| panic!("bad number `{s}` in grid"))
     }
 }
 
@@ -147,7 +162,10 @@ fn read_grid(p: &Path) -> Grid {
             }
             continue;
         }
-        let cells: Vec<&str> = line.split([' ', ',', '\t']).filter(|c| !c.is_empty()).collect();
+        let cells: Vec<&str> = line
+            .split([' ', ',', '\t'])
+            .filter(|c| !c.is_empty())
+            .collect();
         if g.names.is_empty() {
             g.names = cells.iter().map(|c| c.to_string()).collect();
         } else {
@@ -167,7 +185,10 @@ fn bless_grid(engine: &fuzzy::Engine, path: &Path) {
     let n = 5usize;
     let mut names: Vec<String> = def.inputs.iter().map(|v| v.name.clone()).collect();
     names.extend(def.outputs.iter().map(|v| v.name.clone()));
-    let mut text = format!("# generated with BLESS=1 from this crate's engine\n{}\n", names.join(" "));
+    let mut text = format!(
+        "# generated with BLESS=1 from this crate's engine\n{}\n",
+        names.join(" ")
+    );
     let k = def.inputs.len();
     let total = n.pow(k.min(3) as u32);
     let mut ev = engine.evaluator();
@@ -212,10 +233,20 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
         // writer round trip for every block
         for b in &doc.blocks {
             let text = fcl_parser::write(&b.def);
-            match fcl_parser::load_str(&text, &Options { dialect: Dialect::Tolerant, lints: false }) {
+            match fcl_parser::load_str(
+                &text,
+                &Options {
+                    dialect: Dialect::Tolerant,
+                    lints: false,
+                },
+            ) {
                 Ok(d2) => {
                     if d2.blocks[0].def != b.def {
-                        failures.push(format!("{}: parse(write(e)) != e for block `{}`\n{text}", f.display(), b.def.name));
+                        failures.push(format!(
+                            "{}: parse(write(e)) != e for block `{}`\n{text}",
+                            f.display(),
+                            b.def.name
+                        ));
                     }
                     if fcl_parser::write(&d2.blocks[0].def) != text {
                         failures.push(format!("{}: write is not a fixed point", f.display()));
@@ -248,7 +279,13 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
         };
         let engine = fuzzy::Engine::new(def.clone()).expect("lowered definitions build");
         let col = |n: &str| g.names.iter().position(|c| c.eq_ignore_ascii_case(n));
-        let in_cols: Vec<usize> = def.inputs.iter().map(|v| col(&v.name).unwrap_or_else(|| panic!("{}: no column {}", gp.display(), v.name))).collect();
+        let in_cols: Vec<usize> = def
+            .inputs
+            .iter()
+            .map(|v| {
+                col(&v.name).unwrap_or_else(|| panic!("{}: no column {}", gp.display(), v.name))
+            })
+            .collect();
         let out_cols: Vec<Option<usize>> = def.outputs.iter().map(|v| col(&v.name)).collect();
         let mut ev = engine.evaluator();
         let mut out = vec![0.0; def.outputs.len()];

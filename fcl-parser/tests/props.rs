@@ -29,27 +29,59 @@ fn pos() -> impl Strategy<Value = f64> {
 
 fn input_shape() -> impl Strategy<Value = Shape> {
     prop_oneof![
-        (sorted(3), proptest::collection::vec(0.0f64..=1.0, 3))
-            .prop_map(|(x, y)| Shape::Points(x.into_iter().zip(y).map(|(a, b)| (p(a), p(b))).collect())),
-        sorted(3).prop_filter("a<c", |v| v[0] < v[2]).prop_map(|v| Shape::triangle(v[0], v[1], v[2])),
-        sorted(4).prop_filter("a<d", |v| v[0] < v[3]).prop_map(|v| Shape::trapezoid(v[0], v[1], v[2], v[3])),
+        (sorted(3), proptest::collection::vec(0.0f64..=1.0, 3)).prop_map(|(x, y)| Shape::Points(
+            x.into_iter().zip(y).map(|(a, b)| (p(a), p(b))).collect()
+        )),
+        sorted(3)
+            .prop_filter("a<c", |v| v[0] < v[2])
+            .prop_map(|v| Shape::triangle(v[0], v[1], v[2])),
+        sorted(4)
+            .prop_filter("a<d", |v| v[0] < v[3])
+            .prop_map(|v| Shape::trapezoid(v[0], v[1], v[2], v[3])),
         (num(), pos()).prop_map(|(m, s)| Shape::gaussian(m, s)),
         (num(), pos(), pos()).prop_map(|(c, w, s)| Shape::bell(c, w, s)),
         (num(), num()).prop_map(|(a, b)| Shape::sigmoid(a, b)),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::ramp(v[1], v[0])),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::rectangle(v[0], v[1])),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::ramp(v[1], v[0])),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::rectangle(v[0], v[1])),
         (num(), pos()).prop_map(|(c, w)| Shape::Cosine(p(c), p(w))),
         (num(), pos()).prop_map(|(c, w)| Shape::Spike(p(c), p(w))),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::SShape(p(v[0]), p(v[1]))),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::ZShape(p(v[0]), p(v[1]))),
-        (num(), pos(), num(), pos()).prop_map(|(a, b, c, d)| Shape::Gaussian2(p(a), p(b), p(c), p(d))),
-        (num(), num(), num(), num()).prop_map(|(a, b, c, d)| Shape::SigmoidDifference(p(a), p(b), p(c), p(d))),
-        (num(), num(), num(), num()).prop_map(|(a, b, c, d)| Shape::SigmoidProduct(p(a), p(b), p(c), p(d))),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::SShape(p(v[0]), p(v[1]))),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::ZShape(p(v[0]), p(v[1]))),
+        (num(), pos(), num(), pos()).prop_map(|(a, b, c, d)| Shape::Gaussian2(
+            p(a),
+            p(b),
+            p(c),
+            p(d)
+        )),
+        (num(), num(), num(), num()).prop_map(|(a, b, c, d)| Shape::SigmoidDifference(
+            p(a),
+            p(b),
+            p(c),
+            p(d)
+        )),
+        (num(), num(), num(), num()).prop_map(|(a, b, c, d)| Shape::SigmoidProduct(
+            p(a),
+            p(b),
+            p(c),
+            p(d)
+        )),
         sorted(4)
             .prop_filter("strict", |v| v[0] < v[1] && v[2] < v[3])
             .prop_map(|v| Shape::PiShape(p(v[0]), p(v[1]), p(v[2]), p(v[3]))),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::Concave(p(v[0]), p(v[1]))),
-        sorted(2).prop_filter("a<b", |v| v[0] < v[1]).prop_map(|v| Shape::Binary(p(v[0]), p(v[1]))),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::Concave(p(v[0]), p(v[1]))),
+        sorted(2)
+            .prop_filter("a<b", |v| v[0] < v[1])
+            .prop_map(|v| Shape::Binary(p(v[0]), p(v[1]))),
         num().prop_map(Shape::singleton),
         // a breakpoint taken from an input at run time
         sorted(2).prop_map(|v| Shape::Triangle(p(v[0]), Param::Input("i0".into()), p(v[1]))),
@@ -63,7 +95,14 @@ fn height() -> impl Strategy<Value = f64> {
 fn hedges() -> impl Strategy<Value = Vec<Hedge>> {
     // a leading `not` hedge is written `IS NOT` and reads back as `negated` (same meaning)
     proptest::collection::vec(
-        prop_oneof![Just(Hedge::Very), Just(Hedge::Somewhat), Just(Hedge::Extremely), Just(Hedge::Seldom), Just(Hedge::Not), Just(Hedge::Any)],
+        prop_oneof![
+            Just(Hedge::Very),
+            Just(Hedge::Somewhat),
+            Just(Hedge::Extremely),
+            Just(Hedge::Seldom),
+            Just(Hedge::Not),
+            Just(Hedge::Any)
+        ],
         0..3,
     )
     .prop_filter("no leading not", |h| h.first() != Some(&Hedge::Not))
@@ -79,12 +118,13 @@ fn weight(n_inputs: usize) -> impl Strategy<Value = Param> {
 
 fn expr(terms: Vec<usize>) -> impl Strategy<Value = Expr> {
     let n = terms.len();
-    let leaf = (0..n, 0..8usize, hedges(), any::<bool>()).prop_map(move |(v, t, h, neg)| Expr::Is {
-        var: format!("i{v}"),
-        hedges: h,
-        term: format!("t{}", t % terms[v]),
-        negated: neg,
-    });
+    let leaf =
+        (0..n, 0..8usize, hedges(), any::<bool>()).prop_map(move |(v, t, h, neg)| Expr::Is {
+            var: format!("i{v}"),
+            hedges: h,
+            term: format!("t{}", t % terms[v]),
+            negated: neg,
+        });
     let leaf = prop_oneof![8 => leaf, 1 => (0..n).prop_map(|v| Expr::Var(format!("i{v}")))];
     leaf.prop_recursive(3, 12, 2, |inner| {
         prop_oneof![
@@ -96,7 +136,10 @@ fn expr(terms: Vec<usize>) -> impl Strategy<Value = Expr> {
 }
 
 fn engine() -> impl Strategy<Value = EngineDef> {
-    let inputs = proptest::collection::vec(proptest::collection::vec((input_shape(), height()), 1..4), 1..4);
+    let inputs = proptest::collection::vec(
+        proptest::collection::vec((input_shape(), height()), 1..4),
+        1..4,
+    );
     (inputs, 1..3usize, any::<bool>()).prop_flat_map(|(ins, n_out, weighted)| {
         let n_in = ins.len();
         let in_terms: Vec<usize> = ins.iter().map(Vec::len).collect();
@@ -105,7 +148,11 @@ fn engine() -> impl Strategy<Value = EngineDef> {
             .enumerate()
             .map(|(i, ts)| {
                 let mut v = InputVariable::unbounded(format!("i{i}"));
-                v.terms = ts.into_iter().enumerate().map(|(k, (s, h))| TermDef::new(format!("t{k}"), s).with_height(h)).collect();
+                v.terms = ts
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, (s, h))| TermDef::new(format!("t{k}"), s).with_height(h))
+                    .collect();
                 v
             })
             .collect();
@@ -113,7 +160,11 @@ fn engine() -> impl Strategy<Value = EngineDef> {
         let output = (
             prop_oneof![Just(None), num().prop_map(Some)],
             any::<bool>(),
-            prop_oneof![Just(None), Just(Some(SNorm::Max)), Just(Some(SNorm::BoundedSum))],
+            prop_oneof![
+                Just(None),
+                Just(Some(SNorm::Max)),
+                Just(Some(SNorm::BoundedSum))
+            ],
             prop_oneof![
                 Just(Defuzzifier::Centroid),
                 Just(Defuzzifier::Bisector),
@@ -123,42 +174,90 @@ fn engine() -> impl Strategy<Value = EngineDef> {
             ],
             sorted(out_terms * 3),
         )
-            .prop_map(move |(default, hold, accu, defz, xs)| (default, hold, accu, defz, xs, weighted));
+            .prop_map(move |(default, hold, accu, defz, xs)| {
+                (default, hold, accu, defz, xs, weighted)
+            });
         let outputs = proptest::collection::vec(output, n_out).prop_map(move |os| {
             os.into_iter()
                 .enumerate()
                 .map(|(o, (default, hold, accu, defz, xs, weighted))| {
-                    let mut v = OutputVariable::new(format!("o{o}"), xs[0] - 1.0, xs[xs.len() - 1] + 1.0);
+                    let mut v =
+                        OutputVariable::new(format!("o{o}"), xs[0] - 1.0, xs[xs.len() - 1] + 1.0);
                     v.default = default;
                     v.hold_previous = hold;
                     v.accumulation = accu;
                     if weighted {
-                        v.defuzzifier = if o == 0 { Defuzzifier::WeightedAverage } else { Defuzzifier::WeightedSum };
-                        v.terms = (0..out_terms).map(|k| TermDef::new(format!("t{k}"), Shape::singleton(xs[k * 3]))).collect();
+                        v.defuzzifier = if o == 0 {
+                            Defuzzifier::WeightedAverage
+                        } else {
+                            Defuzzifier::WeightedSum
+                        };
+                        v.terms = (0..out_terms)
+                            .map(|k| TermDef::new(format!("t{k}"), Shape::singleton(xs[k * 3])))
+                            .collect();
                     } else {
                         v.defuzzifier = defz;
                         v.terms = (0..out_terms)
-                            .map(|k| TermDef::new(format!("t{k}"), Shape::triangle(xs[k * 3], xs[k * 3 + 1], xs[k * 3 + 2] + 0.5)))
+                            .map(|k| {
+                                TermDef::new(
+                                    format!("t{k}"),
+                                    Shape::triangle(xs[k * 3], xs[k * 3 + 1], xs[k * 3 + 2] + 0.5),
+                                )
+                            })
                             .collect();
                     }
                     v
                 })
                 .collect::<Vec<_>>()
         });
-        let conclusion = (0..n_out, 0..out_terms, weight(n_in), proptest::collection::vec(prop_oneof![Just(Hedge::Very), Just(Hedge::Somewhat)], 0..2))
-            .prop_map(|(o, t, w, h)| Conclusion { var: format!("o{o}"), hedges: h, term: format!("t{t}"), weight: w });
-        let rule = (expr(in_terms.clone()), proptest::collection::vec(conclusion, 1..3), weight(n_in), 1..1000u32)
-            .prop_map(|(a, c, w, l)| Rule { label: Some(l.to_string()), antecedent: a, conclusions: c, weight: w });
-        let norm = prop_oneof![Just(TNorm::Min), Just(TNorm::Product), Just(TNorm::BoundedDifference), Just(TNorm::Hamacher), Just(TNorm::Einstein), Just(TNorm::Drastic), Just(TNorm::NilpotentMin)];
-        let block = (proptest::collection::vec(rule, 0..5), norm.clone(), norm, any::<bool>()).prop_map(|(rules, and, act, en)| {
-            let mut b = RuleBlock::new("");
-            b.and = and;
-            b.or = and.dual();
-            b.activation = act;
-            b.rules = rules;
-            b.enabled = en;
-            b
-        });
+        let conclusion = (
+            0..n_out,
+            0..out_terms,
+            weight(n_in),
+            proptest::collection::vec(prop_oneof![Just(Hedge::Very), Just(Hedge::Somewhat)], 0..2),
+        )
+            .prop_map(|(o, t, w, h)| Conclusion {
+                var: format!("o{o}"),
+                hedges: h,
+                term: format!("t{t}"),
+                weight: w,
+            });
+        let rule = (
+            expr(in_terms.clone()),
+            proptest::collection::vec(conclusion, 1..3),
+            weight(n_in),
+            1..1000u32,
+        )
+            .prop_map(|(a, c, w, l)| Rule {
+                label: Some(l.to_string()),
+                antecedent: a,
+                conclusions: c,
+                weight: w,
+            });
+        let norm = prop_oneof![
+            Just(TNorm::Min),
+            Just(TNorm::Product),
+            Just(TNorm::BoundedDifference),
+            Just(TNorm::Hamacher),
+            Just(TNorm::Einstein),
+            Just(TNorm::Drastic),
+            Just(TNorm::NilpotentMin)
+        ];
+        let block = (
+            proptest::collection::vec(rule, 0..5),
+            norm.clone(),
+            norm,
+            any::<bool>(),
+        )
+            .prop_map(|(rules, and, act, en)| {
+                let mut b = RuleBlock::new("");
+                b.and = and;
+                b.or = and.dual();
+                b.activation = act;
+                b.rules = rules;
+                b.enabled = en;
+                b
+            });
         let blocks = proptest::collection::vec(block, 1..3).prop_map(|bs| {
             bs.into_iter()
                 .enumerate()
@@ -182,7 +281,10 @@ fn engine() -> impl Strategy<Value = EngineDef> {
 }
 
 fn opts() -> Options {
-    Options { lints: false, ..Options::default() }
+    Options {
+        lints: false,
+        ..Options::default()
+    }
 }
 
 proptest! {

@@ -11,7 +11,11 @@ use fcl_parser::{Dialect, Document, Options};
 use fuzzy::{Engine, EngineDef, Evaluator};
 
 #[derive(Parser)]
-#[command(name = "fcl", version, about = "Check, evaluate, explain, format, plot and benchmark FCL (IEC 61131-7) files")]
+#[command(
+    name = "fcl",
+    version,
+    about = "Check, evaluate, explain, format, plot and benchmark FCL (IEC 61131-7) files"
+)]
 struct Cli {
     /// Which FCL dialect to accept.
     #[arg(long, value_enum, default_value_t = DialectArg::Tolerant, global = true)]
@@ -138,13 +142,41 @@ fn main() -> ExitCode {
     };
     let r = match cli.cmd {
         Cmd::Check { files, no_lints } => check(&files, dialect, !no_lints),
-        Cmd::Eval { file, block, set, csv } => eval(&file, dialect, block.as_deref(), &set, csv.as_deref()),
+        Cmd::Eval {
+            file,
+            block,
+            set,
+            csv,
+        } => eval(&file, dialect, block.as_deref(), &set, csv.as_deref()),
         Cmd::Explain { file, block, set } => explain(&file, dialect, block.as_deref(), &set),
         Cmd::Fmt { file, write } => fmt(&file, dialect, write),
-        Cmd::Surface { file, block, x, y, output, set, steps, out, csv } => {
-            surface(&file, dialect, block.as_deref(), &x, y.as_deref(), output.as_deref(), &set, steps, out.as_deref(), csv)
-        }
-        Cmd::Bench { file, block, iterations } => bench(&file, dialect, block.as_deref(), iterations),
+        Cmd::Surface {
+            file,
+            block,
+            x,
+            y,
+            output,
+            set,
+            steps,
+            out,
+            csv,
+        } => surface(
+            &file,
+            dialect,
+            block.as_deref(),
+            &x,
+            y.as_deref(),
+            output.as_deref(),
+            &set,
+            steps,
+            out.as_deref(),
+            csv,
+        ),
+        Cmd::Bench {
+            file,
+            block,
+            iterations,
+        } => bench(&file, dialect, block.as_deref(), iterations),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -233,7 +265,14 @@ fn inputs_from_sets(engine: &Engine, sets: &[String], defaults: Option<&[f64]>) 
     let names: Vec<&str> = engine.input_names().collect();
     vals.iter()
         .enumerate()
-        .map(|(i, v)| v.ok_or_else(|| Fail::Msg(format!("input `{}` is not set (use --set {}=VALUE)", names[i], names[i]))))
+        .map(|(i, v)| {
+            v.ok_or_else(|| {
+                Fail::Msg(format!(
+                    "input `{}` is not set (use --set {}=VALUE)",
+                    names[i], names[i]
+                ))
+            })
+        })
         .collect()
 }
 
@@ -245,27 +284,45 @@ fn fmt_num(v: f64) -> String {
     }
 }
 
-fn eval(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String], csv: Option<&Path>) -> Res<()> {
+fn eval(
+    path: &Path,
+    dialect: Dialect,
+    block: Option<&str>,
+    sets: &[String],
+    csv: Option<&Path>,
+) -> Res<()> {
     let engine = engine_for(path, dialect, block)?;
     let mut ev = engine.evaluator();
     let mut out = vec![0.0; engine.num_outputs()];
     let stdout = std::io::stdout();
     let mut w = std::io::BufWriter::new(stdout.lock());
     if let Some(csv) = csv {
-        let text = std::fs::read_to_string(csv).map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let text = std::fs::read_to_string(csv)
+            .map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
         let (_, header) = lines.next().ok_or("the CSV file is empty")?;
-        let cols: Vec<&str> = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
+        let cols: Vec<&str> = header
+            .split(',')
+            .map(|c| c.trim().trim_matches('"'))
+            .collect();
         let mut map = Vec::with_capacity(cols.len());
         for c in &cols {
             let id = engine.input_id_ignore_case(c).ok_or_else(|| {
-                format!("CSV column `{c}` is not an input (inputs: {})", engine.input_names().collect::<Vec<_>>().join(", "))
+                format!(
+                    "CSV column `{c}` is not an input (inputs: {})",
+                    engine.input_names().collect::<Vec<_>>().join(", ")
+                )
             })?;
             map.push(id.0);
         }
         for (i, name) in engine.input_names().enumerate() {
             if !map.contains(&i) {
-                return Err(Fail::Msg(format!("the CSV has no column for input `{name}`")));
+                return Err(Fail::Msg(format!(
+                    "the CSV has no column for input `{name}`"
+                )));
             }
         }
         let outs: Vec<&str> = engine.output_names().collect();
@@ -274,15 +331,26 @@ fn eval(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String], csv
         for (ln, line) in lines {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             if cells.len() != cols.len() {
-                return Err(Fail::Msg(format!("{}:{}: expected {} values, found {}", csv.display(), ln + 1, cols.len(), cells.len())));
+                return Err(Fail::Msg(format!(
+                    "{}:{}: expected {} values, found {}",
+                    csv.display(),
+                    ln + 1,
+                    cols.len(),
+                    cells.len()
+                )));
             }
             for (k, c) in cells.iter().enumerate() {
                 x[map[k]] = c
                     .parse()
                     .map_err(|_| format!("{}:{}: `{c}` is not a number", csv.display(), ln + 1))?;
             }
-            ev.evaluate(&x, &mut out).map_err(|e| format!("{}:{}: {e}", csv.display(), ln + 1))?;
-            let row: Vec<String> = map.iter().map(|&i| fmt_num(x[i])).chain(out.iter().map(|&v| fmt_num(v))).collect();
+            ev.evaluate(&x, &mut out)
+                .map_err(|e| format!("{}:{}: {e}", csv.display(), ln + 1))?;
+            let row: Vec<String> = map
+                .iter()
+                .map(|&i| fmt_num(x[i]))
+                .chain(out.iter().map(|&v| fmt_num(v)))
+                .collect();
             writeln!(w, "{}", row.join(","))?;
         }
         w.flush()?;
@@ -308,7 +376,12 @@ fn explain(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String]) 
     writeln!(w, "inputs:")?;
     for (i, v) in def.inputs.iter().enumerate() {
         let degs = ev.input_degrees(fuzzy::InputId(i));
-        let terms: Vec<String> = v.terms.iter().zip(degs).map(|(t, d)| format!("{} = {}", t.name, fmt_num(*d))).collect();
+        let terms: Vec<String> = v
+            .terms
+            .iter()
+            .zip(degs)
+            .map(|(t, d)| format!("{} = {}", t.name, fmt_num(*d)))
+            .collect();
         writeln!(w, "  {} = {}: {}", v.name, fmt_num(x[i]), terms.join(", "))?;
     }
     writeln!(w, "rules fired:")?;
@@ -318,8 +391,17 @@ fn explain(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String]) 
         let blk = &def.rule_blocks[b];
         let rule = &blk.rules[r];
         let label = rule.label.clone().unwrap_or_else(|| (r + 1).to_string());
-        let bname = if blk.name.is_empty() { format!("#{}", b + 1) } else { blk.name.clone() };
-        writeln!(w, "  {bname} RULE {label}: {}  {}", fmt_num(d), fcl_parser::write::rule_text(rule))?;
+        let bname = if blk.name.is_empty() {
+            format!("#{}", b + 1)
+        } else {
+            blk.name.clone()
+        };
+        writeln!(
+            w,
+            "  {bname} RULE {label}: {}  {}",
+            fmt_num(d),
+            fcl_parser::write::rule_text(rule)
+        )?;
     }
     if !any {
         writeln!(w, "  (none: outputs take their DEFAULT)")?;
@@ -327,8 +409,19 @@ fn explain(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String]) 
     writeln!(w, "outputs:")?;
     for (o, v) in def.outputs.iter().enumerate() {
         let degs = ev.output_term_degrees(fuzzy::OutputId(o));
-        let terms: Vec<String> = v.terms.iter().zip(degs).map(|(t, d)| format!("{} = {}", t.name, fmt_num(*d))).collect();
-        writeln!(w, "  {} = {} ({})", v.name, fmt_num(out[o]), terms.join(", "))?;
+        let terms: Vec<String> = v
+            .terms
+            .iter()
+            .zip(degs)
+            .map(|(t, d)| format!("{} = {}", t.name, fmt_num(*d)))
+            .collect();
+        writeln!(
+            w,
+            "  {} = {} ({})",
+            v.name,
+            fmt_num(out[o]),
+            terms.join(", ")
+        )?;
     }
     w.flush()?;
     Ok(())
@@ -336,7 +429,10 @@ fn explain(path: &Path, dialect: Dialect, block: Option<&str>, sets: &[String]) 
 
 /// Writes `data` to `path` completely or not at all (temporary file, then rename).
 fn write_atomic(path: &Path, data: &[u8]) -> Res<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let name = path.file_name().ok_or("not a file path")?.to_string_lossy();
     let tmp = dir.join(format!(".{name}.fcl-tmp-{}", std::process::id()));
     let r = (|| -> std::io::Result<()> {
@@ -368,7 +464,10 @@ fn range_of(def: &EngineDef, i: usize) -> Res<(f64, f64)> {
     if let Some(r) = v.range {
         return Ok(r);
     }
-    Err(Fail::Msg(format!("input `{}` has no RANGE; add `RANGE := (min .. max);` to its FUZZIFY block", v.name)))
+    Err(Fail::Msg(format!(
+        "input `{}` has no RANGE; add `RANGE := (min .. max);` to its FUZZIFY block",
+        v.name
+    )))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -387,13 +486,26 @@ fn surface(
     let engine = engine_for(path, dialect, block)?;
     let def = engine.def().clone();
     let steps = steps.clamp(2, 2000);
-    let xi = engine.input_id_ignore_case(xname).ok_or_else(|| format!("no input named `{xname}`"))?.0;
+    let xi = engine
+        .input_id_ignore_case(xname)
+        .ok_or_else(|| format!("no input named `{xname}`"))?
+        .0;
     let yi = match yname {
-        Some(n) => Some(engine.input_id_ignore_case(n).ok_or_else(|| format!("no input named `{n}`"))?.0),
+        Some(n) => Some(
+            engine
+                .input_id_ignore_case(n)
+                .ok_or_else(|| format!("no input named `{n}`"))?
+                .0,
+        ),
         None => None,
     };
     let oi = match output {
-        Some(n) => engine.output_id_ignore_case(n).ok_or_else(|| format!("no output named `{n}`"))?.0,
+        Some(n) => {
+            engine
+                .output_id_ignore_case(n)
+                .ok_or_else(|| format!("no output named `{n}`"))?
+                .0
+        }
         None => {
             if engine.num_outputs() == 0 {
                 return Err(Fail::Msg("the engine has no outputs".into()));
@@ -401,7 +513,11 @@ fn surface(
             0
         }
     };
-    let mids: Vec<f64> = def.inputs.iter().map(|v| v.range.map_or(0.0, |(a, b)| 0.5 * (a + b))).collect();
+    let mids: Vec<f64> = def
+        .inputs
+        .iter()
+        .map(|v| v.range.map_or(0.0, |(a, b)| 0.5 * (a + b)))
+        .collect();
     let base = inputs_from_sets(&engine, sets, Some(&mids))?;
     let (x0, x1) = range_of(&def, xi)?;
     let yr = match yi {
@@ -448,7 +564,9 @@ fn surface(
             return Ok(());
         }
     }
-    let Some(out_path) = out_path else { return Ok(()) };
+    let Some(out_path) = out_path else {
+        return Ok(());
+    };
     let yn = yi.map(|y| def.inputs[y].name.clone());
     let plot = plot::Plot {
         samples: &samples,
@@ -457,11 +575,17 @@ fn surface(
         y: yn.as_deref().zip(yr),
         output: &oname,
     };
-    let png = out_path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let png = out_path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if png {
-        let dir = out_path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let dir = out_path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         let tmp = dir.join(format!(".fcl-surface-{}.png", std::process::id()));
-        let r = plot::png(&plot, &tmp).and_then(|()| std::fs::rename(&tmp, out_path).map_err(Fail::from));
+        let r = plot::png(&plot, &tmp)
+            .and_then(|()| std::fs::rename(&tmp, out_path).map_err(Fail::from));
         if r.is_err() {
             let _ = std::fs::remove_file(&tmp);
         }
@@ -473,7 +597,11 @@ fn surface(
 fn bench(path: &Path, dialect: Dialect, block: Option<&str>, iterations: u64) -> Res<()> {
     let engine = engine_for(path, dialect, block)?;
     let def = engine.def().clone();
-    let ranges: Vec<(f64, f64)> = def.inputs.iter().map(|v| v.range.unwrap_or((0.0, 1.0))).collect();
+    let ranges: Vec<(f64, f64)> = def
+        .inputs
+        .iter()
+        .map(|v| v.range.unwrap_or((0.0, 1.0)))
+        .collect();
     let mut ev: Evaluator = engine.evaluator();
     let mut out = vec![0.0; engine.num_outputs()];
     let mut x = vec![0.0; ranges.len()];
@@ -538,23 +666,55 @@ mod plot {
 
     /// Viridis-like colour ramp for t in [0, 1].
     fn color(t: f64) -> RGBColor {
-        let stops = [(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)];
-        let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+        let stops = [
+            (68, 1, 84),
+            (59, 82, 139),
+            (33, 145, 140),
+            (94, 201, 98),
+            (253, 231, 37),
+        ];
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let s = t * (stops.len() - 1) as f64;
         let i = (s.floor() as usize).min(stops.len() - 2);
         let f = s - i as f64;
         let lerp = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
-        RGBColor(lerp(stops[i].0, stops[i + 1].0), lerp(stops[i].1, stops[i + 1].1), lerp(stops[i].2, stops[i + 1].2))
+        RGBColor(
+            lerp(stops[i].0, stops[i + 1].0),
+            lerp(stops[i].1, stops[i + 1].1),
+            lerp(stops[i].2, stops[i + 1].2),
+        )
     }
 
-    fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, p: &Plot<'_>) -> Res<()>
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        p: &Plot<'_>,
+    ) -> Res<()>
     where
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE).map_err(err)?;
-        let finite: Vec<f64> = p.samples.iter().map(|s| s.2).filter(|v| v.is_finite()).collect();
-        let (zmin, zmax) = finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        let (zmin, zmax) = if zmin.is_finite() && zmax > zmin { (zmin, zmax) } else if zmin.is_finite() { (zmin - 1.0, zmin + 1.0) } else { (0.0, 1.0) };
+        let finite: Vec<f64> = p
+            .samples
+            .iter()
+            .map(|s| s.2)
+            .filter(|v| v.is_finite())
+            .collect();
+        let (zmin, zmax) = finite
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let (zmin, zmax) = if zmin.is_finite() && zmax > zmin {
+            (zmin, zmax)
+        } else if zmin.is_finite() {
+            (zmin - 1.0, zmin + 1.0)
+        } else {
+            (0.0, 1.0)
+        };
         let (xn, x0, x1) = p.x;
         match p.y {
             None => {
@@ -566,9 +726,20 @@ mod plot {
                     .y_label_area_size(60)
                     .build_cartesian_2d(x0..x1, zmin..zmax)
                     .map_err(err)?;
-                chart.configure_mesh().x_desc(xn).y_desc(p.output).draw().map_err(err)?;
                 chart
-                    .draw_series(LineSeries::new(p.samples.iter().filter(|s| s.2.is_finite()).map(|s| (s.0, s.2)), BLUE.stroke_width(2)))
+                    .configure_mesh()
+                    .x_desc(xn)
+                    .y_desc(p.output)
+                    .draw()
+                    .map_err(err)?;
+                chart
+                    .draw_series(LineSeries::new(
+                        p.samples
+                            .iter()
+                            .filter(|s| s.2.is_finite())
+                            .map(|s| (s.0, s.2)),
+                        BLUE.stroke_width(2),
+                    ))
                     .map_err(err)?;
             }
             Some((yn, (y0, y1))) => {
@@ -581,15 +752,28 @@ mod plot {
                     .y_label_area_size(60)
                     .build_cartesian_2d(x0..x1, y0..y1)
                     .map_err(err)?;
-                chart.configure_mesh().x_desc(xn).y_desc(yn).disable_mesh().draw().map_err(err)?;
+                chart
+                    .configure_mesh()
+                    .x_desc(xn)
+                    .y_desc(yn)
+                    .disable_mesh()
+                    .draw()
+                    .map_err(err)?;
                 let n = p.steps;
                 let dx = (x1 - x0) / (n - 1) as f64;
                 let dy = (y1 - y0) / (n - 1) as f64;
                 chart
                     .draw_series(p.samples.iter().map(|&(x, y, z)| {
-                        let c = if z.is_finite() { color((z - zmin) / (zmax - zmin)) } else { RGBColor(200, 200, 200) };
+                        let c = if z.is_finite() {
+                            color((z - zmin) / (zmax - zmin))
+                        } else {
+                            RGBColor(200, 200, 200)
+                        };
                         Rectangle::new(
-                            [((x - dx / 2.0).max(x0), (y - dy / 2.0).max(y0)), ((x + dx / 2.0).min(x1), (y + dy / 2.0).min(y1))],
+                            [
+                                ((x - dx / 2.0).max(x0), (y - dy / 2.0).max(y0)),
+                                ((x + dx / 2.0).min(x1), (y + dy / 2.0).min(y1)),
+                            ],
                             c.filled(),
                         )
                     }))
@@ -601,7 +785,12 @@ mod plot {
                     .y_label_area_size(55)
                     .build_cartesian_2d(0.0..1.0, zmin..zmax)
                     .map_err(err)?;
-                cb.configure_mesh().disable_x_axis().disable_mesh().y_desc(p.output).draw().map_err(err)?;
+                cb.configure_mesh()
+                    .disable_x_axis()
+                    .disable_mesh()
+                    .y_desc(p.output)
+                    .draw()
+                    .map_err(err)?;
                 let k = 100;
                 cb.draw_series((0..k).map(|i| {
                     let a = zmin + (zmax - zmin) * i as f64 / k as f64;

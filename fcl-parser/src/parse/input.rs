@@ -186,7 +186,9 @@ impl<'a> ParseError<Tokens<'a>> for PErr {
 
     fn or(mut self, other: Self) -> Self {
         // keep the error that got furthest; merge expectations at the same place
-        if other.span.start > self.span.start || (self.expected.is_empty() && self.message.is_none()) {
+        if other.span.start > self.span.start
+            || (self.expected.is_empty() && self.message.is_none())
+        {
             other
         } else if other.span.start == self.span.start {
             if self.message.is_none() {

@@ -73,7 +73,8 @@ pub const HEDGES: &[&str] = &["not", "very", "somewhat", "extremely", "seldom", 
 /// Whether `word` is reserved in `dialect`.
 pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
     KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(word))
-        || (dialect == Dialect::Strict && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
+        || (dialect == Dialect::Strict
+            && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
 }
 
 /// Parses a token stream (from [`crate::lex::lex`]) into a file.
@@ -114,7 +115,9 @@ fn extension(i: &Tokens<'_>, span: Span, what: &str) -> Result<(), Err<PErr>> {
     if strict(i) {
         fail(PErr::custom(
             span,
-            format!("{what} is not standard FCL (IEC 61131-7); it is accepted in the tolerant dialect"),
+            format!(
+                "{what} is not standard FCL (IEC 61131-7); it is accepted in the tolerant dialect"
+            ),
         ))
     } else {
         Ok(())
@@ -290,7 +293,10 @@ fn items<'a, T>(
                     && expected.contains(&"variable declaration")
                 {
                     e.notes.push(crate::diagnostic::Note {
-                        message: format!("`{}` is a reserved FCL keyword and cannot name a variable", i.text(t)),
+                        message: format!(
+                            "`{}` is a reserved FCL keyword and cannot name a variable",
+                            i.text(t)
+                        ),
                         span: None,
                     });
                 }
@@ -302,7 +308,12 @@ fn items<'a, T>(
 }
 
 /// Adds "block still open" notes to errors at a block boundary or end of file.
-fn in_block<T>(r: Result<T, Err<PErr>>, i: &Tokens<'_>, what: String, opened: Span) -> Result<T, Err<PErr>> {
+fn in_block<T>(
+    r: Result<T, Err<PErr>>,
+    i: &Tokens<'_>,
+    what: String,
+    opened: Span,
+) -> Result<T, Err<PErr>> {
     r.map_err(|e| {
         e.map(|mut e| {
             let at_boundary = i
@@ -383,8 +394,11 @@ fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
     // fuzzylite writes engine names such as `simple-dimmer`
     while let Some(n) = name.as_mut() {
         let (dash, next) = (i.peek(), i.peek2());
-        if strict(&i) || dash.kind != TokenKind::Minus || next.kind != TokenKind::Ident
-            || dash.span.start != n.span.end || next.span.start != dash.span.end
+        if strict(&i)
+            || dash.kind != TokenKind::Minus
+            || next.kind != TokenKind::Ident
+            || dash.span.start != n.span.end
+            || next.span.start != dash.span.end
         {
             break;
         }
@@ -399,7 +413,15 @@ fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
     let r = items(
         i,
         "END_FUNCTION_BLOCK",
-        &["VAR_INPUT", "VAR_OUTPUT", "VAR", "FUZZIFY", "DEFUZZIFY", "RULEBLOCK", "OPTIONS"],
+        &[
+            "VAR_INPUT",
+            "VAR_OUTPUT",
+            "VAR",
+            "FUZZIFY",
+            "DEFUZZIFY",
+            "RULEBLOCK",
+            "OPTIONS",
+        ],
         fb_item,
     );
     let (i, (items, end)) = in_block(r, &i, what, kwsp)?;
@@ -524,10 +546,7 @@ fn range(i: Tokens<'_>) -> R<'_, RangeDecl> {
     ))
 }
 
-fn algorithm_item<'a>(
-    i: Tokens<'a>,
-    k: &'static str,
-) -> R<'a, (Ident, Span)> {
+fn algorithm_item<'a>(i: Tokens<'a>, k: &'static str) -> R<'a, (Ident, Span)> {
     let (i, start) = kw(k)(i)?;
     let (i, _) = cut(colon).parse(i)?;
     let (i, alg) = cut(word).parse(i).map_err(|e| {
@@ -659,7 +678,11 @@ fn membership(i: Tokens<'_>) -> R<'_, Membership> {
                     j = j.advance();
                 }
                 let span = first.to(last);
-                let text = i.src.get(span.start()..span.end()).unwrap_or("").to_string();
+                let text = i
+                    .src
+                    .get(span.start()..span.end())
+                    .unwrap_or("")
+                    .to_string();
                 return Ok((j, Membership::Function { text, span }));
             }
             let mut args = Vec::new();
@@ -786,7 +809,11 @@ fn lock(i: Tokens<'_>) -> R<'_, VarItem> {
 fn fuzzify(i: Tokens<'_>) -> R<'_, FuzzifyBlock> {
     let (i, start) = kw("FUZZIFY")(i)?;
     let (i, var) = cut(ident).parse(i)?;
-    let exp: &[&str] = if strict(&i) { &["TERM"] } else { &["TERM", "RANGE"] };
+    let exp: &[&str] = if strict(&i) {
+        &["TERM"]
+    } else {
+        &["TERM", "RANGE"]
+    };
     let r = items(i, "END_FUZZIFY", exp, |i| var_block_item(i, false));
     let (i, (items, end)) = in_block(r, &i, format!("FUZZIFY `{}`", var.name), start)?;
     Ok((
@@ -855,7 +882,10 @@ fn rule_block_item(i: Tokens<'_>) -> R<'_, RuleBlockItem> {
         return enabled(i).map(|(r, (v, s))| (r, RuleBlockItem::Enabled(v, s)));
     }
     for (k, f) in [
-        ("AND", RuleBlockItem::And as fn(Ident, Span) -> RuleBlockItem),
+        (
+            "AND",
+            RuleBlockItem::And as fn(Ident, Span) -> RuleBlockItem,
+        ),
         ("OR", RuleBlockItem::Or),
         ("ACT", RuleBlockItem::Act),
         ("ACCU", RuleBlockItem::Accu),
@@ -921,7 +951,10 @@ fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
             match last {
                 Some(c) if next_is_sub || (weight.is_none() && is_kw(&r, "WITH")) => {
                     if c.weight.is_some() {
-                        return fail(PErr::custom(w.span(), "this subconclusion already has a weight"));
+                        return fail(PErr::custom(
+                            w.span(),
+                            "this subconclusion already has a weight",
+                        ));
                     }
                     c.weight = Some(w);
                 }
@@ -951,7 +984,9 @@ fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
                 // fuzzylite writes rules without `;`: the rule ends where the next item starts
                 if !(is_kw(&i, "RULE")
                     || is_kw(&i, "END_RULEBLOCK")
-                    || ["AND", "OR", "ACT", "ACCU", "ENABLED"].iter().any(|k| is_kw(&i, k)))
+                    || ["AND", "OR", "ACT", "ACCU", "ENABLED"]
+                        .iter()
+                        .any(|k| is_kw(&i, k)))
                 {
                     let mut e = PErr::expected(&i, "`;`");
                     e.expected = vec!["`,`", "WITH", "`;`"];
@@ -986,7 +1021,8 @@ fn hedged_term(mut i: Tokens<'_>) -> R<'_, (Vec<Ident>, Ident)> {
     let mut hedges: Vec<Ident> = Vec::new();
     while is_hedge(&i)
         && i.peek2().kind == TokenKind::Ident
-        && (!is_keyword(i.text(i.peek2()), i.dialect) || i.text(i.peek2()).eq_ignore_ascii_case("NOT"))
+        && (!is_keyword(i.text(i.peek2()), i.dialect)
+            || i.text(i.peek2()).eq_ignore_ascii_case("NOT"))
     {
         let t = i.peek();
         let h = Ident {
@@ -1106,21 +1142,34 @@ fn cond_left_to_right(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
         acc = match (acc.kind, is_and) {
             (CondKind::And(mut v), true) => {
                 v.push(c);
-                Cond { kind: CondKind::And(v), span }
+                Cond {
+                    kind: CondKind::And(v),
+                    span,
+                }
             }
             (CondKind::Or(mut v), false) => {
                 v.push(c);
-                Cond { kind: CondKind::Or(v), span }
+                Cond {
+                    kind: CondKind::Or(v),
+                    span,
+                }
             }
             (k, and) => {
                 nest += 1;
                 if depth + nest > MAX_DEPTH {
                     return Err(depth_error(span));
                 }
-                let prev = Cond { kind: k, span: acc.span };
+                let prev = Cond {
+                    kind: k,
+                    span: acc.span,
+                };
                 let v = vec![prev, c];
                 Cond {
-                    kind: if and { CondKind::And(v) } else { CondKind::Or(v) },
+                    kind: if and {
+                        CondKind::And(v)
+                    } else {
+                        CondKind::Or(v)
+                    },
                     span,
                 }
             }
@@ -1173,11 +1222,7 @@ fn primary(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
         return Ok((
             i,
             Cond {
-                kind: CondKind::Is {
-                    var,
-                    hedges,
-                    term,
-                },
+                kind: CondKind::Is { var, hedges, term },
                 span,
             },
         ));
@@ -1191,4 +1236,3 @@ fn primary(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
         },
     ))
 }
-
