@@ -1,0 +1,468 @@
+"""Run every measurement in alternation and write RESULTS.md (called by run.sh).
+
+  python3 driver.py BUILD_DIR RESULTS.md
+
+Reads the tools run.sh built (BUILD_DIR/tools.json says which exist and why not), runs
+rounds of ours / theirs measurements, keeps every raw sample in BUILD_DIR/samples.jsonl,
+and writes the report from those samples only. A part whose tool is missing or failed is
+reported as "not available: <reason>"; nothing stops the whole run.
+
+Knobs (environment): ROUNDS (default 5) for the compiled programs, PY_ROUNDS (3) for the
+Python libraries, MIN_SECONDS (0.3) per compiled measurement, LOAD_REPEATS (3).
+"""
+
+import datetime
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+import engines as E
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROUNDS = int(os.environ.get("ROUNDS", "5"))
+PY_ROUNDS = int(os.environ.get("PY_ROUNDS", "3"))
+MIN_S = float(os.environ.get("MIN_SECONDS", "0.3"))
+LOAD_REPEATS = int(os.environ.get("LOAD_REPEATS", "3"))
+ENGINES = [e["name"] for e in E.ENGINES]
+# Rows per measurement for the slow Python tools (the first rows of the same input set).
+PY_ROWS = {"pyfl": {"r125": 40, "default": 200}, "pyfl-batch": {"default": 10**9},
+           "skfuzzy": {"r125": 10, "llc": 60, "pd25": 60, "default": 150}}
+MB = [1, 2, 4, 8]
+
+
+def rows_for(tool, eng):
+    t = PY_ROWS[tool]
+    return t.get(eng, t["default"])
+
+
+class Runner:
+    def __init__(self, build):
+        self.build = build
+        self.tools = json.load(open(os.path.join(build, "tools.json")))
+        self.samples = []
+        self.errors = {}
+        self.log = open(os.path.join(build, "samples.jsonl"), "w")
+
+    def available(self, tool):
+        return self.tools.get(tool, {}).get("ok", False)
+
+    def why_not(self, tool):
+        return self.tools.get(tool, {}).get("reason", "not built")
+
+    def run(self, key, cmd, timeout=300, env=None):
+        """Run one measurement process; its last stdout line must be a JSON object."""
+        if key in self.errors:
+            return None
+        try:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                               env=dict(os.environ, **(env or {})))
+        except subprocess.TimeoutExpired:
+            self.errors[key] = "timed out after %d s" % timeout
+            return None
+        lines = [ln for ln in p.stdout.strip().splitlines() if ln.startswith("{")]
+        if p.returncode != 0 or not lines:
+            msg = (p.stderr.strip().splitlines() or p.stdout.strip().splitlines() or ["no output"])[-1]
+            self.errors[key] = "exit %d: %s" % (p.returncode, msg[:200])
+            return None
+        try:
+            return json.loads(lines[-1])
+        except ValueError:
+            self.errors[key] = "unreadable output: %s" % lines[-1][:200]
+            return None
+
+    def add(self, part, tool, eng, value, extra=None):
+        s = {"part": part, "tool": tool, "engine": eng, "value": value}
+        s.update(extra or {})
+        self.samples.append(s)
+        self.log.write(json.dumps(s) + "\n")
+        self.log.flush()
+
+
+def out_path(build, tool, eng):
+    os.makedirs(os.path.join(build, "out"), exist_ok=True)
+    return os.path.join(build, "out", "%s_%s.csv" % (tool, eng))
+
+
+def measure_eval(R, rnd):
+    b = R.build
+    for eng in ENGINES:
+        fll = os.path.join(b, "engines", eng + ".fll")
+        fcl = os.path.join(b, "engines", eng + ".fcl")
+        csv = os.path.join(b, "inputs", eng + ".csv")
+        plan = []
+        if R.available("ours"):
+            plan.append(("ours", [R.tools["ours"]["bin"], "eval", fcl, csv, str(MIN_S), out_path(b, "ours", eng)]))
+        if R.available("fuzzylite"):
+            for res in (100, 1000):
+                t = "fuzzylite-%d" % res
+                plan.append((t, [R.tools["fuzzylite"]["bin"], "eval", fll, csv, str(res), str(MIN_S),
+                                 out_path(b, t, eng)]))
+        if rnd < PY_ROUNDS:
+            for t, need in (("pyfl", "pyfuzzylite"), ("pyfl-batch", "pyfuzzylite"), ("skfuzzy", "skfuzzy")):
+                if R.available(need):
+                    # skfuzzy and scalar pyfuzzylite are slow: one pass over few rows.
+                    ms = MIN_S if t == "pyfl-batch" else 0.0
+                    plan.append((t, [sys.executable, os.path.join(HERE, "py_timer.py"), t, b, eng, str(ms),
+                                     str(rows_for(t, eng)), out_path(b, t, eng)]))
+        for tool, cmd in plan:
+            res = R.run(("eval", tool, eng), cmd)
+            if res:
+                R.add("eval", tool, eng, res["evals_per_s"], {"round": rnd, "evals": res["evals"]})
+
+
+def measure_load(R, rnd):
+    b = R.build
+    for mb in MB:
+        f = os.path.join(b, "fcl", "big_%dmb.fcl" % mb)
+        plan = []
+        if R.available("ours_fcl"):
+            plan.append(("ours", [R.tools["ours"]["bin"], "load", f, str(LOAD_REPEATS)]))
+        if R.available("fuzzylite") and mb in (1, 8):
+            plan.append(("fuzzylite", [R.tools["fuzzylite"]["bin"], "load", f, str(LOAD_REPEATS)]))
+        for tool, cmd in plan:
+            res = R.run(("load", tool, mb), cmd)
+            if res:
+                # Within one process: the median of the repeats (the first includes warm-up).
+                R.add("load", tool, mb, statistics.median(res["seconds"]),
+                      {"round": rnd, "bytes": res["bytes"], "rules": res.get("rules"),
+                       "rules_loaded": res.get("rules_loaded")})
+
+
+def measure_biped(R, rnd):
+    if not R.available("biped"):
+        return
+    bt = R.tools["biped"]
+    d = os.path.join(R.build, "biped", "sim%d" % rnd)
+    t0 = time.perf_counter()
+    p = subprocess.run([bt["bin"], "simulate", bt["scenario"], "--out", d], capture_output=True, text=True,
+                       timeout=300)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        R.errors.setdefault(("biped", "simulate"), "exit %d: %s" % (p.returncode, (p.stderr.strip().splitlines()
+                                                                                  or ["?"])[-1][:200]))
+        return
+    summ = {}
+    try:
+        summ = json.load(open(os.path.join(d, "summary.json")))
+    except (OSError, ValueError):
+        pass
+    inner = None
+    for k, v in summ.items():
+        if "wall" in k.lower() and isinstance(v, (int, float)):
+            inner = float(v)
+    R.add("biped", "simulate", "process", 5.0 / wall, {"round": rnd})
+    if inner:
+        R.add("biped", "simulate", "summary", 5.0 / inner, {"round": rnd})
+    if not bt.get("sweep"):
+        return
+    for threads in (1, 2):
+        d = os.path.join(R.build, "biped", "sweep%d_%d" % (rnd, threads))
+        t0 = time.perf_counter()
+        p = subprocess.run([bt["bin"], "sweep", bt["scenario"], "--param", bt["sweep_param"], "--out", d],
+                           capture_output=True, text=True, timeout=600,
+                           env=dict(os.environ, RAYON_NUM_THREADS=str(threads)))
+        wall = time.perf_counter() - t0
+        if p.returncode != 0:
+            R.errors.setdefault(("biped", "sweep"), "exit %d: %s" % (
+                p.returncode, (p.stderr.strip().splitlines() or ["?"])[-1][:200]))
+            return
+        R.add("sweep", "threads-%d" % threads, "sweep", 64 / wall, {"round": rnd})
+
+
+# ---------------------------------------------------------------------------------------
+# report
+
+
+def vals(R, part, tool, eng):
+    return [s["value"] for s in R.samples if s["part"] == part and s["tool"] == tool and s["engine"] == eng]
+
+
+def fmt(x):
+    if x is None:
+        return "–"
+    if x >= 1e6:
+        return "%.2fM" % (x / 1e6)
+    if x >= 1e4:
+        return "%.0fk" % (x / 1e3)
+    if x >= 100:
+        return "%.0f" % x
+    if x >= 1:
+        return "%.1f" % x
+    return "%.3g" % x
+
+
+def med_range(v, f=fmt):
+    if not v:
+        return None
+    return "%s [%s–%s]" % (f(statistics.median(v)), f(min(v)), f(max(v)))
+
+
+def ratio(a, b):
+    """Ratio of medians with the worst/best pairing of the extremes."""
+    if not a or not b:
+        return None, None
+    m = statistics.median(a) / statistics.median(b)
+    return m, "%s [%s–%s]" % (fmt(m), fmt(min(a) / max(b)), fmt(max(a) / min(b)))
+
+
+def read_floats(path, n=None):
+    try:
+        with open(path) as f:
+            v = [float(x) for x in f.read().split()]
+    except (OSError, ValueError):
+        return None
+    return v[:n] if n else v
+
+
+def accuracy(R, tool, eng, meta):
+    lo, hi = meta["engines"][eng]["range"]
+    out = read_floats(out_path(R.build, tool, eng))
+    if out is None:
+        return None, 0
+    ref = read_floats(os.path.join(R.build, "ref", eng + ".csv"), len(out))
+    if len(ref) != len(out):
+        return None, 0
+    worst = 0.0
+    for a, b in zip(out, ref):
+        if a != a or b != b:  # NaN on either side: count as a full-range error
+            worst = max(worst, 0.0 if (a != a and b != b) else float("inf"))
+        else:
+            worst = max(worst, abs(a - b) / (hi - lo))
+    return worst, len(out)
+
+
+def sh(cmd):
+    try:
+        return subprocess.run(cmd, shell=True, capture_output=True, text=True, timeout=30).stdout.strip()
+    except Exception:  # noqa: BLE001 - machine facts are best-effort
+        return ""
+
+
+TOOL_NAMES = {"ours": "ours", "fuzzylite-100": "fuzzylite 6.0 (res 100)",
+              "fuzzylite-1000": "fuzzylite 6.0 (res 1000)", "pyfl": "pyfuzzylite (scalar)",
+              "pyfl-batch": "pyfuzzylite (numpy batch)", "skfuzzy": "scikit-fuzzy"}
+TOOL_NEED = {"ours": "ours", "fuzzylite-100": "fuzzylite", "fuzzylite-1000": "fuzzylite",
+             "pyfl": "pyfuzzylite", "pyfl-batch": "pyfuzzylite", "skfuzzy": "skfuzzy"}
+
+
+def report(R, path, started, load_before, load_after, elapsed):
+    meta = json.load(open(os.path.join(R.build, "gen.json")))
+    T = R.tools
+    L = []
+    L.append("# Side-by-side comparison: results")
+    L.append("")
+    L.append("Generated by `benches/compare/run.sh` on %s UTC in %.0f s; every number below was "
+             "measured in that run (raw samples: `samples.jsonl` in the build directory). "
+             "Do not edit by hand." % (started, elapsed))
+    L.append("")
+    L.append("## Machine and versions")
+    L.append("")
+    cpu = sh("lscpu | sed -n 's/^Model name: *//p'") or platform.processor()
+    cpu += " (family %s, model %s%s)" % (sh("lscpu | sed -n 's/^CPU family: *//p'"), sh("lscpu | sed -n 's/^Model: *//p'"),
+                                         ", AVX-512" if "avx512f" in sh("grep -m1 flags /proc/cpuinfo") else "")
+    L.append("| item | value |")
+    L.append("|---|---|")
+    L.append("| CPU | %s, %s cores (`nproc`) |" % (cpu, os.cpu_count()))
+    L.append("| OS | %s |" % sh("uname -sr"))
+    L.append("| load average (1 min) before / after | %s / %s |" % (load_before, load_after))
+    for k in ["fuzzylite", "pyfuzzylite", "skfuzzy", "ours", "gxx", "rustc", "python"]:
+        v = T.get("versions", {}).get(k)
+        if v:
+            L.append("| %s | %s |" % (k, v))
+    L.append("| rounds | %d alternating rounds of the compiled programs (%.2f s each), %d of the Python "
+             "libraries |" % (ROUNDS, MIN_S, PY_ROUNDS))
+    L.append("")
+    L.append("The machine has 2 cores shared with other jobs, so every figure is the median over rounds "
+             "with [min–max]; measurements of ours and theirs alternate within each round so that "
+             "background load hits both alike.")
+    L.append("")
+    L.append("Every program evaluates the same %d pseudo-random input rows per engine (fixed seed, "
+             "`inputs/*.csv`; the slow Python tools take the first rows of the same set). fuzzylite and "
+             "pyfuzzylite read the same FLL files; ours reads the standard FCL written from the same "
+             "definition (`engines.py`); scikit-fuzzy is built in code from it on %d-point universes." %
+             (meta["n_inputs"], 1001))
+    L.append("")
+    L.append("## 1. Evaluation throughput (evaluations per second)")
+    L.append("")
+    tools = ["ours", "fuzzylite-100", "fuzzylite-1000", "pyfl", "pyfl-batch", "skfuzzy"]
+    L.append("| engine | " + " | ".join(TOOL_NAMES[t] for t in tools) + " |")
+    L.append("|---|" + "---|" * len(tools))
+    for eng in ENGINES:
+        cells = []
+        for t in tools:
+            v = vals(R, "eval", t, eng)
+            cells.append(med_range(v) or na(R, ("eval", t, eng), TOOL_NEED[t]))
+        L.append("| %s | %s |" % (meta["engines"][eng]["title"], " | ".join(cells)))
+    L.append("")
+    L.append("Speed-up of ours (ratio of medians [worst–best pairing of extremes]):")
+    L.append("")
+    L.append("| engine | " + " | ".join("vs " + TOOL_NAMES[t] for t in tools[1:]) + " |")
+    L.append("|---|" + "---|" * (len(tools) - 1))
+    for eng in ENGINES:
+        ours = vals(R, "eval", "ours", eng)
+        cells = [ratio(ours, vals(R, "eval", t, eng))[1] or "–" for t in tools[1:]]
+        L.append("| %s | %s |" % (meta["engines"][eng]["title"], " | ".join(cells)))
+    L.append("")
+    L.append("## 2. Accuracy (max |output − exact centroid| / output range)")
+    L.append("")
+    L.append("The reference is the closed-form centroid of the piecewise-linear aggregated set "
+             "(`engines.py: exact_centroid`), independent of every program measured; on 20 rows per "
+             "engine it agrees with a 10^6-sample midpoint rule to %s of the range (the sampling error)." %
+             ("%.1e" % max(m["exact_vs_1e6_samples_rel"] for m in meta["engines"].values())))
+    L.append("")
+    L.append("| engine | " + " | ".join(TOOL_NAMES[t] for t in tools) + " |")
+    L.append("|---|" + "---|" * len(tools))
+    acc = {}
+    for eng in ENGINES:
+        cells = []
+        for t in tools:
+            err, n = accuracy(R, t, eng, meta) if vals(R, "eval", t, eng) else (None, 0)
+            acc[(t, eng)] = err
+            cells.append("%.2e (%d rows)" % (err, n) if err is not None else "–")
+        L.append("| %s | %s |" % (meta["engines"][eng]["title"], " | ".join(cells)))
+    L.append("")
+    L.append("## 3. FCL load time (text in memory → ready engine)")
+    L.append("")
+    L.append("Generated files (`gen.py: big_fcl`) in the dialect fuzzylite's FclImporter reads (one "
+             "statement per line, lower-case rule keywords, point-list terms), which is also valid FCL "
+             "for ours. Time per load, median of %d loads per process, then median [min–max] over rounds."
+             % LOAD_REPEATS)
+    L.append("")
+    L.append("| file | bytes | rules | ours | fuzzylite FclImporter | ratio | ours MB/s |")
+    L.append("|---|---|---|---|---|---|---|")
+    for mb in MB:
+        fm = meta["fcl"]["big_%dmb" % mb]
+        o = vals(R, "load", "ours", mb)
+        f = vals(R, "load", "fuzzylite", mb)
+        ms = lambda x: "%.1f ms" % (x * 1e3)  # noqa: E731
+        r = ratio(f, o)[1] if o and f else None
+        L.append("| big_%dmb.fcl | %d | %d | %s | %s | %s | %s |" % (
+            mb, fm["bytes"], fm["rules"],
+            med_range(o, ms) or na(R, ("load", "ours", mb), "ours_fcl"),
+            med_range(f, ms) or ("not measured (1 and 8 MB only)" if mb not in (1, 8)
+                                 else na(R, ("load", "fuzzylite", mb), "fuzzylite")),
+            r or "–", "%.0f" % (fm["bytes"] / 1e6 / statistics.median(o)) if o else "–"))
+    loaded = [s for s in R.samples if s["part"] == "load" and s["tool"] == "fuzzylite"]
+    if loaded:
+        s = loaded[-1]
+        L.append("")
+        L.append("fuzzylite check: %s of %s rules loaded (its importer drops rules it cannot parse "
+                 "silently, so this is checked)." % (s["rules_loaded"], s["rules"]))
+    L.append("")
+    L.append("## 4. Biped simulation")
+    L.append("")
+    bsim = vals(R, "biped", "simulate", "summary") or vals(R, "biped", "simulate", "process")
+    if not R.available("biped"):
+        L.append("not available: %s" % R.why_not("biped"))
+    elif ("biped", "simulate") in R.errors:
+        L.append("not available: `biped simulate` failed: %s" % R.errors[("biped", "simulate")])
+    else:
+        src = "wall time from summary.json" if vals(R, "biped", "simulate", "summary") else \
+            "process wall time (includes writing the outputs and plots)"
+        L.append("| measurement | median [min–max] |")
+        L.append("|---|---|")
+        L.append("| 5 s swapped scenario, simulated / wall time (%s) | %s |" % (src, med_range(bsim)))
+        L.append("| same, process wall time incl. output files | %s |" % med_range(vals(R, "biped", "simulate", "process")))
+        s1, s2 = vals(R, "sweep", "threads-1", "sweep"), vals(R, "sweep", "threads-2", "sweep")
+        if s1 and s2:
+            L.append("| 64-run sweep, runs/s, 1 thread | %s |" % med_range(s1))
+            L.append("| 64-run sweep, runs/s, 2 threads | %s |" % med_range(s2))
+            L.append("| 2 threads / 1 thread | %s |" % ratio(s2, s1)[1])
+        else:
+            L.append("| 64-run sweep | not available: %s |" % (
+                R.errors.get(("biped", "sweep")) or T.get("biped", {}).get("sweep_reason", "no sweep")))
+    L.append("")
+    L.append("## Targets")
+    L.append("")
+    L.append("| target | measured | verdict |")
+    L.append("|---|---|---|")
+
+    def target(name, value, ok):
+        if value is None:
+            L.append("| %s | – | not available |" % name)
+        else:
+            L.append("| %s | %s | %s |" % (name, value, "met" if ok else "**missed**"))
+
+    ours_pd = vals(R, "eval", "ours", "pd25")
+    for t, need in (("fuzzylite-100", 30), ("fuzzylite-1000", 200)):
+        m, _ = ratio(ours_pd, vals(R, "eval", t, "pd25"))
+        target("PD engine ≥ %dx %s" % (need, TOOL_NAMES[t]), m and "%.1fx" % m, m is not None and m >= need)
+    errs = [acc.get(("ours", e)) for e in ENGINES]
+    errs = [e for e in errs if e is not None]
+    target("ours error ≤ 1e-9 of output range (all engines)", "%.2e" % max(errs) if errs else None,
+           bool(errs) and max(errs) <= 1e-9)
+    fl_pd = acc.get(("fuzzylite-100", "pd25"))
+    if fl_pd is not None:
+        L.append("| (fuzzylite error, PD, res 100 / 1000) | %.2e / %s | reported |" % (
+            fl_pd, "%.2e" % acc[("fuzzylite-1000", "pd25")] if acc.get(("fuzzylite-1000", "pd25")) is not None
+            else "–"))
+    m, _ = ratio(ours_pd, vals(R, "eval", "skfuzzy", "pd25"))
+    target("PD engine ≥ 1000x scikit-fuzzy", m and "%.0fx" % m, m is not None and m >= 1000)
+    a, b = vals(R, "eval", "ours", "r125"), ours_pd
+    m = statistics.median(b) / statistics.median(a) if a and b else None
+    target("125-rule time per evaluation ≤ 3x the 25-rule (PD)", m and "%.2fx" % m, m is not None and m <= 3)
+    m, _ = ratio(vals(R, "load", "fuzzylite", 1), vals(R, "load", "ours", 1))
+    target("parser ≥ 10x fuzzylite importer on 1 MB", m and "%.1fx" % m, m is not None and m >= 10)
+    o1, o8 = vals(R, "load", "ours", 1), vals(R, "load", "ours", 8)
+    if o1 and o8:
+        per = (statistics.median(o8) / meta["fcl"]["big_8mb"]["bytes"]) / (
+            statistics.median(o1) / meta["fcl"]["big_1mb"]["bytes"])
+        target("parser linear 1 → 8 MB (time per byte at 8 MB / at 1 MB ≤ 1.25)", "%.2f" % per, per <= 1.25)
+    else:
+        target("parser linear 1 → 8 MB", None, False)
+    target("biped 5 s swapped scenario ≥ 250x real time", "%.0fx" % statistics.median(bsim) if bsim else None,
+           bool(bsim) and statistics.median(bsim) >= 250)
+    m, _ = ratio(vals(R, "sweep", "threads-2", "sweep"), vals(R, "sweep", "threads-1", "sweep"))
+    target("64-run sweep: 2 threads ≥ 1.8x 1 thread", m and "%.2fx" % m, m is not None and m >= 1.8)
+    L.append("")
+    if R.errors:
+        L.append("## Measurements that failed")
+        L.append("")
+        for k, v in sorted(R.errors.items(), key=str):
+            L.append("- `%s`: %s" % ("/".join(str(x) for x in k), v))
+        L.append("")
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join(L))
+    os.replace(tmp, path)
+
+
+def na(R, key, need):
+    if not R.available(need):
+        return "not available: %s" % R.why_not(need)
+    if key in R.errors:
+        return "failed: %s" % R.errors[key]
+    return "–"
+
+
+def loadavg():
+    try:
+        return open("/proc/loadavg").read().split()[0]
+    except OSError:
+        return "?"
+
+
+def main():
+    build, results = sys.argv[1], sys.argv[2]
+    R = Runner(build)
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
+    lb = loadavg()
+    t0 = time.time()
+    for rnd in range(ROUNDS):
+        print("round %d/%d: evaluation" % (rnd + 1, ROUNDS), flush=True)
+        measure_eval(R, rnd)
+        print("round %d/%d: FCL load" % (rnd + 1, ROUNDS), flush=True)
+        measure_load(R, rnd)
+        if rnd < 3:
+            print("round %d/%d: biped" % (rnd + 1, ROUNDS), flush=True)
+            measure_biped(R, rnd)
+    report(R, results, started, lb, loadavg(), time.time() - t0)
+    print("wrote %s" % results)
+
+
+if __name__ == "__main__":
+    main()
