@@ -95,7 +95,13 @@ def measure_eval(R, rnd):
         csv = os.path.join(b, "inputs", eng + ".csv")
         plan = []
         if R.available("ours"):
-            plan.append(("ours", [R.tools["ours"]["bin"], "eval", fcl, csv, str(MIN_S), out_path(b, "ours", eng)]))
+            # From the FCL file once our parser loads it; until then built in code from JSON.
+            src = fcl if R.available("ours_fcl") else os.path.join(b, "engines", eng + ".json")
+            plan.append(("ours", [R.tools["ours"]["bin"], "eval", src, csv, str(MIN_S), out_path(b, "ours", eng)]))
+            if rnd == 0 and R.available("ours_fcl"):
+                # Once: the code-built engine must give the same outputs as the FCL one.
+                plan.append(("ours-json", [R.tools["ours"]["bin"], "eval", os.path.join(b, "engines", eng + ".json"),
+                                           csv, "0", out_path(b, "ours-json", eng)]))
         if R.available("fuzzylite"):
             for res in (100, 1000):
                 t = "fuzzylite-%d" % res
@@ -110,7 +116,9 @@ def measure_eval(R, rnd):
                                      str(rows_for(t, eng)), out_path(b, t, eng)]))
         for tool, cmd in plan:
             res = R.run(("eval", tool, eng), cmd)
-            if res:
+            if res and tool == "ours-json":
+                R.add("cross", tool, eng, 0.0)
+            elif res:
                 R.add("eval", tool, eng, res["evals_per_s"], {"round": rnd, "evals": res["evals"]})
 
 
@@ -325,6 +333,21 @@ def report(R, path, started, load_before, load_after, elapsed):
             cells.append("%.2e (%d rows)" % (err, n) if err is not None else "–")
         L.append("| %s | %s |" % (meta["engines"][eng]["title"], " | ".join(cells)))
     L.append("")
+    if R.available("ours"):
+        L.append("Ours evaluated the engines %s." % (
+            "read from the FCL files" if R.available("ours_fcl") else
+            "built in code from the JSON definition (native Triangle/Trapezoid/Ramp shapes), since our FCL "
+            "loader was not available: " + R.why_not("ours_fcl")))
+        cross = []
+        for eng in ENGINES:
+            a = read_floats(out_path(R.build, "ours", eng))
+            c = read_floats(out_path(R.build, "ours-json", eng))
+            if vals(R, "cross", "ours-json", eng) and a and c and len(a) == len(c):
+                cross.append(max(abs(x - y) for x, y in zip(a, c)))
+        if cross:
+            L.append(" The same engines built in code (native shapes) give outputs within %.1e of the FCL-loaded "
+                     "ones (point-list terms) on every row." % max(cross))
+        L.append("")
     L.append("## 3. FCL load time (text in memory → ready engine)")
     L.append("")
     L.append("Generated files (`gen.py: big_fcl`) in the dialect fuzzylite's FclImporter reads (one "

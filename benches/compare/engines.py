@@ -293,6 +293,24 @@ def to_fll(eng, resolution=100):
     return "\n".join(out) + "\n"
 
 
+def to_json(eng):
+    """The definition as JSON, for building the engine in code (compare-ours, .json input)."""
+    import json
+
+    def var(name, lo, hi, terms):
+        return {"name": name, "range": [lo, hi],
+                "terms": [{"name": tn, "kind": t[0], "params": list(t[1:]),
+                           "points": [list(p) for p in points(t, 0, 0)]} for tn, t in terms]}
+
+    return json.dumps({
+        "name": eng["name"],
+        "inputs": [var(*v) for v in eng["inputs"]],
+        "output": var(*eng["output"]),
+        "rules": [{"connective": c, "if": [list(a) for a in ante], "then": list(th)}
+                  for c, ante, th in eng["rules"]],
+    }, indent=1) + "\n"
+
+
 def fcl_points(t):
     return " ".join("(%s, %s)" % (r(x), r(y)) for x, y in points(t, 0, 0))
 

@@ -5,6 +5,7 @@
 writes, for each engine in engines.py:
   BUILD_DIR/engines/NAME.fll   fuzzylite / pyfuzzylite definition
   BUILD_DIR/engines/NAME.fcl   standard FCL (ours)
+  BUILD_DIR/engines/NAME.json  the same definition as JSON (ours, built in code)
   BUILD_DIR/inputs/NAME.csv    N fixed pseudo-random input rows (header = input names)
   BUILD_DIR/ref/NAME.csv       exact centroid for each row (closed form, engines.py)
 and BUILD_DIR/fcl/big_{1,2,4,8}mb.fcl, the load-time files (see big_fcl), plus
@@ -78,6 +79,7 @@ def main():
         name = eng["name"]
         write_atomic(os.path.join(build, "engines", name + ".fll"), E.to_fll(eng))
         write_atomic(os.path.join(build, "engines", name + ".fcl"), E.to_fcl(eng))
+        write_atomic(os.path.join(build, "engines", name + ".json"), E.to_json(eng))
         rng = random.Random("compare-" + name)
         rows = [[rng.uniform(lo, hi) for _n, lo, hi, _t in eng["inputs"]] for _ in range(n)]
         lines = [",".join(v[0] for v in eng["inputs"])]
