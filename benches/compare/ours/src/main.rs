@@ -17,18 +17,31 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use fuzzy::{Defuzzifier, Engine, EngineDef, Expr, InputVariable, OutputVariable, Rule, RuleBlock, SNorm, Shape, TNorm};
+use fuzzy::{
+    Defuzzifier, Engine, EngineDef, Expr, InputVariable, OutputVariable, Rule, RuleBlock, SNorm,
+    Shape, TNorm,
+};
 use serde::Deserialize;
 
 /// Everything that can go wrong in this program.
 #[derive(Debug, thiserror::Error)]
 enum Error {
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: {source}")]
-    Json { path: PathBuf, source: serde_json::Error },
+    Json {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
     #[error("{path}:{line}: {msg}")]
-    Csv { path: PathBuf, line: usize, msg: String },
+    Csv {
+        path: PathBuf,
+        line: usize,
+        msg: String,
+    },
     #[error("{0}")]
     Definition(String),
     #[error("engine: {0}")]
@@ -82,7 +95,14 @@ struct JsonRule {
 /// The same native shapes fuzzylite's FLL file uses (Triangle, Trapezoid, Ramp).
 fn shape(t: &JsonTerm) -> Result<Shape> {
     let p = &t.params;
-    let bad = || Error::Definition(format!("term {}: kind {} with {} parameters", t.name, t.kind, p.len()));
+    let bad = || {
+        Error::Definition(format!(
+            "term {}: kind {} with {} parameters",
+            t.name,
+            t.kind,
+            p.len()
+        ))
+    };
     Ok(match (t.kind.as_str(), p.as_slice()) {
         ("tri", &[a, b, c]) => Shape::triangle(a, b, c),
         ("trap", &[a, b, c, d]) => Shape::trapezoid(a, b, c, d),
@@ -115,10 +135,17 @@ fn engine_from_json(path: &Path) -> Result<Engine> {
         ov = ov.term(t.name.clone(), shape(t)?);
     }
     def = def.output(ov);
-    let mut block = RuleBlock::new("rules").and_or(TNorm::Min).activation(TNorm::Min);
+    let mut block = RuleBlock::new("rules")
+        .and_or(TNorm::Min)
+        .activation(TNorm::Min);
     for r in &j.rules {
-        let mut lits = r.antecedent.iter().map(|(v, t)| Expr::is(v.clone(), t.clone()));
-        let first = lits.next().ok_or_else(|| Error::Definition("rule without antecedent".into()))?;
+        let mut lits = r
+            .antecedent
+            .iter()
+            .map(|(v, t)| Expr::is(v.clone(), t.clone()));
+        let first = lits
+            .next()
+            .ok_or_else(|| Error::Definition("rule without antecedent".into()))?;
         let expr = match r.connective.as_str() {
             "and" => lits.fold(first, Expr::and),
             "or" => lits.fold(first, Expr::or),
@@ -140,7 +167,10 @@ fn load_engine(path: &Path) -> Result<Engine> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("json") => engine_from_json(path),
         Some("fcl") => engine_from_fcl_text(&read(path)?),
-        _ => Err(Error::Usage(format!("{}: expected a .json or .fcl engine", path.display()))),
+        _ => Err(Error::Usage(format!(
+            "{}: expected a .json or .fcl engine",
+            path.display()
+        ))),
     }
 }
 
@@ -165,7 +195,10 @@ fn read_csv(path: &Path, cols: usize) -> Result<Vec<f64>> {
             return Err(Error::Csv {
                 path: path.to_owned(),
                 line: i + 1,
-                msg: format!("{} fields, the engine has {cols} inputs", out.len() - before),
+                msg: format!(
+                    "{} fields, the engine has {cols} inputs",
+                    out.len() - before
+                ),
             });
         }
     }
@@ -236,7 +269,12 @@ fn load_mode(path: &Path, repeats: usize) -> Result<()> {
         let t0 = Instant::now();
         let engine = engine_from_fcl_text(black_box(&text))?;
         times.push(t0.elapsed().as_secs_f64());
-        rules = engine.def().rule_blocks.iter().map(|b| b.rules.len()).sum::<usize>();
+        rules = engine
+            .def()
+            .rule_blocks
+            .iter()
+            .map(|b| b.rules.len())
+            .sum::<usize>();
         black_box(engine);
     }
     let t: Vec<String> = times.iter().map(|t| t.to_string()).collect();
@@ -254,13 +292,18 @@ fn run(args: &[String]) -> Result<()> {
             "usage: compare-ours eval ENGINE.{fcl|json} INPUTS.csv MIN_SECONDS OUT.csv\n       compare-ours load FILE.fcl REPEATS\n       compare-ours --describe".into(),
         )
     };
-    let num = |s: &str| s.parse::<f64>().map_err(|_| Error::Usage(format!("not a number: {s}")));
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| Error::Usage(format!("not a number: {s}")))
+    };
     match args {
         [m] if m == "--describe" => {
             println!("fuzzy {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
-        [m, e, c, s, o] if m == "eval" => eval_mode(Path::new(e), Path::new(c), num(s)?, Path::new(o)),
+        [m, e, c, s, o] if m == "eval" => {
+            eval_mode(Path::new(e), Path::new(c), num(s)?, Path::new(o))
+        }
         [m, f, r] if m == "load" => load_mode(Path::new(f), num(r)? as usize),
         _ => Err(usage()),
     }
