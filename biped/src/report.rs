@@ -177,7 +177,7 @@ fn rows() -> Vec<Row> {
             },
         },
         Row {
-            marker: "max |c(q)| over the run",
+            marker: "max ‖c(q)‖ over the run",
             paper: "–",
             target: ["< 1e-9 m", "< 1e-12 m"],
             check: |s, v| {
