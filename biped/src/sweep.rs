@@ -32,6 +32,19 @@ pub const PUSH_WINDOW: (f64, f64) = (0.0, 0.2);
 /// The parameters a sweep can vary.
 pub const PARAMS: [&str; 6] = ["mu", "tmax", "mass", "lean", "push", "dt"];
 
+/// Axis label with the unit of a parameter.
+pub fn label(name: &str) -> String {
+    match name {
+        "mu" => "μ".into(),
+        "tmax" => "Tmax (N·m)".into(),
+        "mass" => "mass (kg)".into(),
+        "lean" => "extra initial trunk lean (°, + toward +y)".into(),
+        "push" => format!("push on G toward −y for {:.1} s (N)", PUSH_WINDOW.1 - PUSH_WINDOW.0),
+        "dt" => "RK4 step (s)".into(),
+        other => other.to_string(),
+    }
+}
+
 /// One swept parameter and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
@@ -146,14 +159,19 @@ pub struct Point {
     pub final_max_error_deg: f64,
     /// Smallest free-foot normal force, N.
     pub min_free_normal_force: f64,
-    /// Contact violations (lift + CoP samples).
-    pub contact_violations: usize,
+    /// Output samples where a foot would lift (negative normal force).
+    pub lift_violations: usize,
+    /// Output samples where the support foot's centre of pressure left the foot.
+    pub cop_violations: usize,
 }
 
 impl Point {
     /// Recovered: the run completed, ends within 5° of Table 4 and no foot lifted or tipped.
     pub fn recovered(&self) -> bool {
-        self.failure.is_none() && self.t_settled_5deg.is_some() && self.contact_violations == 0
+        self.failure.is_none()
+            && self.t_settled_5deg.is_some()
+            && self.lift_violations == 0
+            && self.cop_violations == 0
     }
 }
 
@@ -211,7 +229,8 @@ pub fn run_grid(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>) -> 
                 actuator_energy: f64::NAN,
                 final_max_error_deg: f64::NAN,
                 min_free_normal_force: f64::NAN,
-                contact_violations: 0,
+                lift_violations: 0,
+                cop_violations: 0,
             };
             let opts = RunOptions {
                 duration,
@@ -234,7 +253,8 @@ pub fn run_grid(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>) -> 
                     point.actuator_energy = run.trajectory.samples.last().map_or(0.0, |p| p.actuator_abs_work);
                     point.final_max_error_deg = s.final_error_deg.iter().map(|e| e.abs()).fold(0.0, f64::max);
                     point.min_free_normal_force = s.contact.min_free_normal_force;
-                    point.contact_violations = s.contact.lift_violations + s.contact.cop_violations;
+                    point.lift_violations = s.contact.lift_violations;
+                    point.cop_violations = s.contact.cop_violations;
                 }
                 Err(e) => point.failure = Some(e.to_string()),
             }
@@ -257,7 +277,7 @@ pub fn to_csv(axes: &[Axis], points: &[Point]) -> String {
     for a in axes {
         let _ = write!(s, ",{}", a.name);
     }
-    s.push_str(",recovered,t_within_5deg,t_settled_5deg,t_first_full_zero,peak_torque,actuator_energy,final_max_error_deg,min_free_normal_force,contact_violations,failure\n");
+    s.push_str(",recovered,t_within_5deg,t_settled_5deg,t_first_full_zero,peak_torque,actuator_energy,final_max_error_deg,min_free_normal_force,lift_violations,cop_violations,failure\n");
     for p in points {
         s.push_str(&p.scenario);
         for v in &p.values {
@@ -266,7 +286,7 @@ pub fn to_csv(axes: &[Axis], points: &[Point]) -> String {
         let failure = p.failure.as_deref().unwrap_or("").replace(['"', '\n'], " ");
         let _ = writeln!(
             s,
-            ",{},{},{},{},{},{},{},{},{},\"{}\"",
+            ",{},{},{},{},{},{},{},{},{},{},\"{}\"",
             p.recovered(),
             opt(p.t_within_5deg),
             opt(p.t_settled_5deg),
@@ -275,7 +295,8 @@ pub fn to_csv(axes: &[Axis], points: &[Point]) -> String {
             p.actuator_energy,
             p.final_max_error_deg,
             p.min_free_normal_force,
-            p.contact_violations,
+            p.lift_violations,
+            p.cop_violations,
             failure
         );
     }
@@ -310,7 +331,7 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
         }
     }
     if axes.len() == 1 {
-        let x = &axes[0].name;
+        let x = label(&axes[0].name);
         let series = |f: &dyn Fn(&Point) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
             names
                 .iter()
@@ -331,7 +352,7 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
         ];
         for (stem, label, s) in figs {
             let lp = LinePlot {
-                title: format!("{label} vs {x}"),
+                title: format!("{label} vs {}", axes[0].name),
                 x_label: x.clone(),
                 y_label: label.to_string(),
                 series: s,
@@ -360,8 +381,8 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
                 .collect();
             let mp = MapPlot {
                 title: format!("{n}: time to stay within 5° (grey: not recovered)"),
-                x_label: axes[0].name.clone(),
-                y_label: axes[1].name.clone(),
+                x_label: label(&axes[0].name),
+                y_label: label(&axes[1].name),
                 z_label: "settling time (s)".into(),
                 xs: axes[0].values.clone(),
                 ys: axes[1].values.clone(),
