@@ -437,7 +437,7 @@ fn lower_block(
                                         m.span,
                                         format!("unknown defuzzification method `{}`", m.name),
                                     )
-                                    .with_note("valid methods: COG, COGS, COA, LM, RM, MM, COGSS"),
+                                    .with_note("valid methods: COG, COGS, COA, LM, RM, MM, COGSS (jFuzzyLogic's COGF needs FUNCTION terms, which the engine lacks)"),
                                 ),
                             }
                         }
@@ -480,6 +480,7 @@ fn lower_block(
                                 },
                             };
                         }
+                        VarItem::Accu(a, _) if a.is("NONE") => {}
                         VarItem::Accu(a, s) => match snorm(&a.name) {
                             Some(n) => {
                                 outputs[idx].accumulation = Some(n);
@@ -577,6 +578,11 @@ fn lower_block(
         let mut labels: HashMap<String, Span> = HashMap::new();
         for it in &rb.items {
             match it {
+                RuleBlockItem::And(a, _)
+                | RuleBlockItem::Or(a, _)
+                | RuleBlockItem::Act(a, _)
+                | RuleBlockItem::Accu(a, _)
+                    if a.is("NONE") => {}
                 RuleBlockItem::And(a, s) => match tnorm(&a.name) {
                     Some(t) => {
                         and = Some((t, *s));
