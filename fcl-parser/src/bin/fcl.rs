@@ -789,6 +789,8 @@ mod plot {
                     .disable_x_axis()
                     .disable_mesh()
                     .y_desc(p.output)
+                    .y_label_style(("sans-serif", 13))
+                    .axis_desc_style(("sans-serif", 15))
                     .draw()
                     .map_err(err)?;
                 let k = 100;
