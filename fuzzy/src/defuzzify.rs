@@ -102,6 +102,20 @@ impl Scratch {
     }
 }
 
+impl Scratch {
+    /// Reserves room for the fast path over these cells: on a cell each line gives at
+    /// most two sources, each clipped source one split, and the envelope of `k` lines on
+    /// a sub-interval at most `k` pieces.
+    pub fn reserve_cells(&mut self, cells: &Cells) {
+        let k = 2 * cells.max_lines();
+        grow(&mut self.srcs, k);
+        grow(&mut self.splits, k);
+        grow(&mut self.ga, k);
+        grow(&mut self.gb, k);
+        grow(&mut self.pieces, cells.len() * (k + 1) * k.max(2));
+    }
+}
+
 fn grow<T>(v: &mut Vec<T>, n: usize) {
     if v.capacity() < n {
         v.reserve(n - v.len());
@@ -118,6 +132,8 @@ pub(crate) struct OutputView<'a> {
     pub resolution: usize,
     pub terms: &'a [Mf],
     pub verts: &'a [Vec<(f64, f64)>],
+    /// Precomputed cells (constant terms, per-term aggregation valid).
+    pub cells: Option<&'a Cells>,
     /// The rule blocks, for the hedges of subconclusions.
     pub blocks: &'a [CBlock],
 }
@@ -137,7 +153,10 @@ pub(crate) fn defuzzify(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) -> Op
     match o.plan {
         Plan::Weighted => weighted(o, acts, s),
         Plan::Exact => {
-            build_pieces(o, acts, s);
+            match o.cells {
+                Some(cells) => cell_pieces(o, cells, acts, s),
+                None => build_pieces(o, acts, s),
+            }
             from_pieces(o.defuzzifier, &s.pieces).map(|v| v.clamp(o.lo, o.hi))
         }
         Plan::Numeric => numeric(o, acts, s),
@@ -292,8 +311,7 @@ fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
     }
     s.xs.sort_unstable_by(f64::total_cmp);
     s.xs.dedup();
-    let max_acc = o.accumulation == SNorm::Max;
-    let bounded = o.accumulation == SNorm::BoundedSum;
+    let mode = Mode::of(o.accumulation);
     for w in 0..s.xs.len() - 1 {
         let (xl, xr) = (s.xs[w], s.xs[w + 1]);
         // Line of every source on (xl, xr), before activation.
@@ -323,56 +341,270 @@ fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
         if !any {
             continue;
         }
-        // Split where a clipped line crosses its degree.
-        s.splits.clear();
-        for src in &s.srcs {
-            if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
-                let t = (src.d - src.l) / (src.r - src.l);
-                s.splits.push(xl + t * (xr - xl));
-            }
+        emit_cell(
+            xl,
+            xr,
+            &s.srcs,
+            mode,
+            &mut s.splits,
+            &mut s.ga,
+            &mut s.gb,
+            &mut s.pieces,
+        );
+    }
+}
+
+/// How the sources of a cell combine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Max,
+    Sum,
+    BoundedSum,
+}
+
+impl Mode {
+    fn of(s: SNorm) -> Mode {
+        match s {
+            SNorm::Max => Mode::Max,
+            SNorm::BoundedSum => Mode::BoundedSum,
+            _ => Mode::Sum,
         }
-        if s.splits.len() > 1 {
-            s.splits.sort_unstable_by(f64::total_cmp);
+    }
+}
+
+/// Emits the pieces of the accumulated set on one cell `(xl, xr)` on which every source's
+/// term is the line from `src.l` to `src.r`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn emit_cell(
+    xl: f64,
+    xr: f64,
+    srcs: &[Src],
+    mode: Mode,
+    splits: &mut Vec<f64>,
+    ga: &mut Vec<f64>,
+    gb: &mut Vec<f64>,
+    pieces: &mut Vec<Piece>,
+) {
+    // Split where a clipped line crosses its degree.
+    splits.clear();
+    for src in srcs {
+        if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
+            let t = (src.d - src.l) / (src.r - src.l);
+            splits.push(xl + t * (xr - xl));
         }
-        let n_sub = s.splits.len() + 1;
-        let inv = 1.0 / (xr - xl);
-        for k in 0..n_sub {
-            let a = if k == 0 { xl } else { s.splits[k - 1] };
-            let b = if k == n_sub - 1 { xr } else { s.splits[k] };
-            if b <= a {
-                continue;
-            }
-            let (ta, tb) = ((a - xl) * inv, (b - xl) * inv);
-            s.ga.clear();
-            s.gb.clear();
-            for src in &s.srcs {
-                let la = src.l + (src.r - src.l) * ta;
-                let lb = src.l + (src.r - src.l) * tb;
-                let (va, vb) = if src.clip {
-                    (la.min(src.d), lb.min(src.d))
-                } else {
-                    (la * src.d, lb * src.d)
-                };
-                s.ga.push(va);
-                s.gb.push(vb);
-            }
-            if max_acc {
-                envelope(&s.ga, &s.gb, a, b, &mut s.pieces);
+    }
+    if splits.len() > 1 {
+        splits.sort_unstable_by(f64::total_cmp);
+    }
+    let n_sub = splits.len() + 1;
+    let inv = 1.0 / (xr - xl);
+    for k in 0..n_sub {
+        let a = if k == 0 { xl } else { splits[k - 1] };
+        let b = if k == n_sub - 1 { xr } else { splits[k] };
+        if b <= a {
+            continue;
+        }
+        let (ta, tb) = ((a - xl) * inv, (b - xl) * inv);
+        ga.clear();
+        gb.clear();
+        for src in srcs {
+            let la = src.l + (src.r - src.l) * ta;
+            let lb = src.l + (src.r - src.l) * tb;
+            let (va, vb) = if src.clip {
+                (la.min(src.d), lb.min(src.d))
             } else {
-                let ya: f64 = s.ga.iter().sum();
-                let yb: f64 = s.gb.iter().sum();
-                if bounded && (ya - 1.0) * (yb - 1.0) < 0.0 {
+                (la * src.d, lb * src.d)
+            };
+            ga.push(va);
+            gb.push(vb);
+        }
+        match mode {
+            Mode::Max if ga.len() == 1 => push_piece(pieces, a, ga[0], b, gb[0]),
+            Mode::Max => envelope(ga, gb, a, b, pieces),
+            Mode::Sum => {
+                let ya: f64 = ga.iter().sum();
+                let yb: f64 = gb.iter().sum();
+                push_piece(pieces, a, ya, b, yb);
+            }
+            Mode::BoundedSum => {
+                let ya: f64 = ga.iter().sum();
+                let yb: f64 = gb.iter().sum();
+                if (ya - 1.0) * (yb - 1.0) < 0.0 {
                     let t = (1.0 - ya) / (yb - ya);
                     let xm = a + t * (b - a);
-                    push_piece(&mut s.pieces, a, ya.min(1.0), xm, 1.0);
-                    push_piece(&mut s.pieces, xm, 1.0, b, yb.min(1.0));
-                } else if bounded {
-                    push_piece(&mut s.pieces, a, ya.min(1.0), b, yb.min(1.0));
+                    push_piece(pieces, a, ya.min(1.0), xm, 1.0);
+                    push_piece(pieces, xm, 1.0, b, yb.min(1.0));
                 } else {
-                    push_piece(&mut s.pieces, a, ya, b, yb);
+                    push_piece(pieces, a, ya.min(1.0), b, yb.min(1.0));
                 }
             }
         }
+    }
+}
+
+/// The cells of an output whose terms are constant: the merged breakpoints of all its
+/// terms inside the range, and on each cell the line of every term that is not zero
+/// there. Precomputed so that evaluation neither sorts nor searches.
+#[derive(Debug, Clone)]
+pub(crate) struct Cells {
+    cells: Box<[Cell]>,
+    lines: Box<[Line]>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    a: f64,
+    b: f64,
+    start: u32,
+    end: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Line {
+    term: u32,
+    l: f64,
+    r: f64,
+}
+
+/// Values of a piecewise-linear function (flat continuation) at the ends of `(a, b)`,
+/// taken from inside; no vertex may lie strictly inside.
+fn limits(v: &[(f64, f64)], a: f64, b: f64) -> (f64, f64) {
+    let i = v.partition_point(|p| p.0 <= a);
+    if v.is_empty() {
+        (0.0, 0.0)
+    } else if i == 0 {
+        (v[0].1, v[0].1)
+    } else if i == v.len() {
+        (v[i - 1].1, v[i - 1].1)
+    } else {
+        let (x0, y0) = v[i - 1];
+        let (x1, y1) = v[i];
+        let k = (y1 - y0) / (x1 - x0);
+        (y0 + k * (a - x0), y0 + k * (b - x0))
+    }
+}
+
+impl Cells {
+    /// Cells for terms with these vertices over `[lo, hi]`.
+    pub fn new(verts: &[Vec<(f64, f64)>], lo: f64, hi: f64) -> Cells {
+        let mut xs = vec![lo, hi];
+        xs.extend(
+            verts
+                .iter()
+                .flatten()
+                .map(|p| p.0)
+                .filter(|&x| x > lo && x < hi),
+        );
+        xs.sort_unstable_by(f64::total_cmp);
+        xs.dedup();
+        let mut cells = Vec::new();
+        let mut lines = Vec::new();
+        for w in xs.windows(2) {
+            let start = lines.len() as u32;
+            for (t, v) in verts.iter().enumerate() {
+                let (l, r) = limits(v, w[0], w[1]);
+                if l > 0.0 || r > 0.0 {
+                    lines.push(Line {
+                        term: t as u32,
+                        l,
+                        r,
+                    });
+                }
+            }
+            let end = lines.len() as u32;
+            if end > start {
+                cells.push(Cell {
+                    a: w[0],
+                    b: w[1],
+                    start,
+                    end,
+                });
+            }
+        }
+        Cells {
+            cells: cells.into_boxed_slice(),
+            lines: lines.into_boxed_slice(),
+        }
+    }
+
+    /// The largest number of lines on one cell.
+    pub fn max_lines(&self) -> usize {
+        self.cells
+            .iter()
+            .map(|c| (c.end - c.start) as usize)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+}
+
+/// The fast exact path: precomputed cells, degrees aggregated per term (MAX accumulation,
+/// or a sum type with PROD activations only).
+fn cell_pieces(o: &OutputView<'_>, cells: &Cells, acts: &[Act], s: &mut Scratch) {
+    let n = o.terms.len();
+    s.slot_min.clear();
+    s.slot_min.resize(n, 0.0);
+    s.slot_prod.clear();
+    s.slot_prod.resize(n, 0.0);
+    let max_acc = o.accumulation == SNorm::Max;
+    for a in acts {
+        let t = a.term as usize;
+        if a.act == TNorm::Min && a.degree < o.terms[t].height {
+            let m = &mut s.slot_min[t];
+            *m = m.max(a.degree);
+        } else {
+            // PROD, or a clip at or above the height, which changes nothing.
+            let d = if a.act == TNorm::Min { 1.0 } else { a.degree };
+            let p = &mut s.slot_prod[t];
+            *p = if max_acc { p.max(d) } else { *p + d };
+        }
+    }
+    let mode = Mode::of(o.accumulation);
+    s.pieces.clear();
+    for c in cells.cells.iter() {
+        s.srcs.clear();
+        for line in &cells.lines[c.start as usize..c.end as usize] {
+            let t = line.term as usize;
+            let (dm, dp) = (s.slot_min[t], s.slot_prod[t]);
+            if dm > 0.0 {
+                s.srcs.push(Src {
+                    term: t,
+                    clip: true,
+                    d: dm,
+                    cursor: 0,
+                    l: line.l,
+                    r: line.r,
+                });
+            }
+            if dp > 0.0 {
+                s.srcs.push(Src {
+                    term: t,
+                    clip: false,
+                    d: dp,
+                    cursor: 0,
+                    l: line.l,
+                    r: line.r,
+                });
+            }
+        }
+        if s.srcs.is_empty() {
+            continue;
+        }
+        emit_cell(
+            c.a,
+            c.b,
+            &s.srcs,
+            mode,
+            &mut s.splits,
+            &mut s.ga,
+            &mut s.gb,
+            &mut s.pieces,
+        );
     }
 }
 

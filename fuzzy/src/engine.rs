@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use crate::defuzzify::Cells;
 use crate::error::{Error, RuleLoc, RulePart};
 use crate::eval::Evaluator;
 use crate::hedge::Hedge;
@@ -201,6 +202,8 @@ pub(crate) struct COutput {
     pub n_conclusions: usize,
     /// True if some term has variable parameters.
     pub variable_terms: bool,
+    /// Precomputed cells for the fast exact path.
+    pub cells: Option<Cells>,
 }
 
 /// A parameter slot of a term bound to an input variable.
@@ -513,6 +516,7 @@ impl Compiler {
                 plan: Plan::Exact,
                 n_conclusions: 0,
                 variable_terms,
+                cells: None,
             });
         }
 
@@ -648,8 +652,27 @@ impl Compiler {
             } else {
                 Plan::Numeric
             };
-            if out.plan == Plan::Numeric && out.range.is_none() && out.variable_terms {
-                // The hull is recomputed per evaluation; nothing more to check.
+            let aggregable =
+                out.accumulation == SNorm::Max || acts[o].iter().all(|a| *a == TNorm::Product);
+            if out.plan == Plan::Exact && !out.variable_terms && aggregable {
+                let terms = &self.out_terms[out.term_start..out.term_start + out.n_terms];
+                let span = out.range.or_else(|| {
+                    terms
+                        .iter()
+                        .filter_map(Mf::hull)
+                        .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+                });
+                if let Some((lo, hi)) = span.filter(|(lo, hi)| lo < hi) {
+                    let verts: Vec<Vec<(f64, f64)>> = terms
+                        .iter()
+                        .map(|m| {
+                            let mut v = Vec::new();
+                            m.write_vertices(&mut v);
+                            v
+                        })
+                        .collect();
+                    out.cells = Some(Cells::new(&verts, lo, hi));
+                }
             }
         }
 

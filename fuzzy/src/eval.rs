@@ -52,6 +52,9 @@ impl Evaluator {
             let max_v = terms.iter().map(Mf::max_vertices).max().unwrap_or(0);
             let spikes = terms.iter().map(|m| m.pts.len().max(1)).sum();
             scratch.reserve(o.n_terms, max_v, o.n_conclusions, o.resolution, spikes);
+            if let Some(c) = &o.cells {
+                scratch.reserve_cells(c);
+            }
         }
         let n_in = e.inputs.len();
         let n_out = e.outputs.len();
@@ -254,6 +257,41 @@ impl Evaluator {
         &self.out_deg[o.term_start..o.term_start + o.n_terms]
     }
 
+    /// The accumulated (implied) fuzzy set of an output after the last evaluation, at
+    /// `x`: every activation of the output's terms, accumulated pointwise. NSUM is shown
+    /// before its global normalisation (a constant factor). Useful for plots and as the
+    /// reference the exact defuzzifiers are tested against.
+    ///
+    /// # Panics
+    /// If the id is out of range.
+    #[track_caller]
+    pub fn membership(&self, output: OutputId, x: f64) -> f64 {
+        let e = &*self.engine.inner;
+        let o = &e.outputs[output.0];
+        let terms = &self.out_terms[o.term_start..o.term_start + o.n_terms];
+        let sum = o.accumulation.is_sum();
+        let mut acc = 0.0;
+        for a in &self.acts[output.0] {
+            let mut m = terms[a.term as usize].eval(x);
+            let hedges = &e.blocks[a.block as usize].rules[a.rule as usize].conclusions
+                [a.concl as usize]
+                .hedges;
+            if !hedges.is_empty() {
+                m = Hedge::apply_all(hedges, m);
+            }
+            let g = a.act.apply(a.degree, m);
+            acc = if sum {
+                acc + g
+            } else {
+                o.accumulation.apply(acc, g)
+            };
+        }
+        if o.accumulation == SNorm::BoundedSum {
+            acc = acc.min(1.0);
+        }
+        acc
+    }
+
     fn load(&mut self, inputs: &[f64]) -> Result<(), Error> {
         self.check(inputs)?;
         self.inputs.copy_from_slice(inputs);
@@ -420,6 +458,7 @@ impl Evaluator {
                     resolution: o.resolution,
                     terms,
                     verts: &self.verts[o.term_start..o.term_start + o.n_terms],
+                    cells: o.cells.as_ref(),
                     blocks: &e.blocks,
                 };
                 defuzzify(&view, acts, &mut self.scratch)

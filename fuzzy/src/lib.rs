@@ -52,6 +52,7 @@ mod eval;
 mod hedge;
 mod norm;
 mod rule;
+pub mod samples;
 mod term;
 mod variable;
 
