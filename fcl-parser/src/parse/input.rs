@@ -118,8 +118,9 @@ pub struct PErr {
     pub span: Span,
     /// What would have been accepted here (deduplicated when rendered).
     pub expected: Vec<&'static str>,
-    /// What was found.
-    pub found: String,
+    /// The token found (described only when the error is reported: failing alternatives
+    /// are common and must stay cheap).
+    pub found: Option<Token>,
     /// A full message replacing `expected ... found ...`.
     pub message: Option<String>,
     /// Notes, innermost block first.
@@ -132,7 +133,7 @@ impl PErr {
         PErr {
             span: i.peek().span,
             expected: vec![what],
-            found: i.describe_next(),
+            found: Some(i.peek()),
             message: None,
             notes: Vec::new(),
         }
@@ -143,14 +144,14 @@ impl PErr {
         PErr {
             span,
             expected: Vec::new(),
-            found: String::new(),
+            found: None,
             message: Some(message.into()),
             notes: Vec::new(),
         }
     }
 
-    /// The rendered main message.
-    pub fn text(&self) -> String {
+    /// The rendered main message; `src` is the text the tokens came from.
+    pub fn text(&self, src: &str) -> String {
         if let Some(m) = &self.message {
             return m.clone();
         }
@@ -165,7 +166,11 @@ impl PErr {
             1 => exp[0].to_string(),
             n => format!("{} or {}", exp[..n - 1].join(", "), exp[n - 1]),
         };
-        format!("expected {list}, found {}", self.found)
+        let found = match self.found {
+            Some(t) => describe(t, src.get(t.span.start()..t.span.end()).unwrap_or("")),
+            None => "something else".to_string(),
+        };
+        format!("expected {list}, found {found}")
     }
 }
 
@@ -174,7 +179,7 @@ impl<'a> ParseError<Tokens<'a>> for PErr {
         PErr {
             span: input.peek().span,
             expected: Vec::new(),
-            found: input.describe_next(),
+            found: Some(input.peek()),
             message: None,
             notes: Vec::new(),
         }

@@ -85,7 +85,7 @@ pub fn parse_tokens(toks: &[Token], src: &str, dialect: Dialect) -> Result<File,
     let i = Tokens { toks, src, dialect };
     match file(i) {
         Ok((_, f)) => Ok(f),
-        Err(Err::Error(e) | Err::Failure(e)) => Err(to_diagnostic(e)),
+        Err(Err::Error(e) | Err::Failure(e)) => Err(to_diagnostic(e, src)),
         Err(Err::Incomplete(_)) => Err(Diagnostic::error(
             Span::new(src.len(), src.len()),
             "unexpected end of file",
@@ -93,8 +93,8 @@ pub fn parse_tokens(toks: &[Token], src: &str, dialect: Dialect) -> Result<File,
     }
 }
 
-fn to_diagnostic(e: PErr) -> Diagnostic {
-    let mut d = Diagnostic::error(e.span, e.text());
+fn to_diagnostic(e: PErr, src: &str) -> Diagnostic {
+    let mut d = Diagnostic::error(e.span, e.text(src));
     if e.message.is_none() && e.expected.len() == 1 {
         d = d.with_label(format!("expected {}", e.expected[0]));
     }
@@ -283,7 +283,7 @@ fn items<'a, T>(
             }
             Err(Err::Error(mut e)) => {
                 e.span = i.peek().span;
-                e.found = i.describe_next();
+                e.found = Some(i.peek());
                 e.message = None;
                 e.expected = expected.to_vec();
                 e.expected.push(end);
