@@ -122,6 +122,48 @@ def measure_eval(R, rnd):
                 R.add("eval", tool, eng, res["evals_per_s"], {"round": rnd, "evals": res["evals"]})
 
 
+CG_ROWS = 200
+
+
+def callgrind_ir(cmd, toggle):
+    """Instructions executed inside `toggle` (callgrind), or None."""
+    p = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                        "--toggle-collect=" + toggle] + cmd, capture_output=True, text=True, timeout=600)
+    for ln in p.stderr.splitlines():
+        if "refs:" in ln and p.returncode == 0:
+            return int(ln.split("refs:")[1].strip().replace(",", ""))
+    return None
+
+
+def measure_callgrind(R):
+    """Instruction counts per evaluation: deterministic, unlike the wall clock on a busy machine."""
+    if not R.available("valgrind"):
+        return
+    b = R.build
+    for eng in ENGINES:
+        rows = open(os.path.join(b, "inputs", eng + ".csv")).read().splitlines()[:CG_ROWS + 1]
+        small = os.path.join(b, "inputs", eng + "_cg.csv")
+        with open(small, "w") as f:
+            f.write("\n".join(rows) + "\n")
+        # MIN_SECONDS = 0: exactly two passes (warm-up + one timed) over CG_ROWS rows.
+        plan = []
+        if R.available("ours"):
+            src = os.path.join(b, "engines", eng + (".fcl" if R.available("ours_fcl") else ".json"))
+            plan.append(("ours", [R.tools["ours"]["bin"], "eval", src, small, "0", out_path(b, "cg", eng)],
+                         "fuzzy::eval::Evaluator::evaluate"))
+        if R.available("fuzzylite"):
+            for res in (100, 1000):
+                plan.append(("fuzzylite-%d" % res, [R.tools["fuzzylite"]["bin"], "eval",
+                                                    os.path.join(b, "engines", eng + ".fll"), small, str(res), "0",
+                                                    out_path(b, "cg", eng)], "fl::Engine::process()"))
+        for tool, cmd, toggle in plan:
+            ir = callgrind_ir(cmd, toggle)
+            if ir:
+                R.add("callgrind", tool, eng, ir / (2 * CG_ROWS))
+            else:
+                R.errors[("callgrind", tool, eng)] = "callgrind run failed"
+
+
 def measure_load(R, rnd):
     b = R.build
     for mb in MB:
@@ -277,7 +319,7 @@ def report(R, path, started, load_before, load_after, elapsed):
     L.append("| CPU | %s, %s cores (`nproc`) |" % (cpu, os.cpu_count()))
     L.append("| OS | %s |" % sh("uname -sr"))
     L.append("| load average (1 min) before / after | %s / %s |" % (load_before, load_after))
-    for k in ["fuzzylite", "pyfuzzylite", "skfuzzy", "ours", "gxx", "rustc", "python"]:
+    for k in ["fuzzylite", "pyfuzzylite", "skfuzzy", "ours", "gxx", "rustc", "python", "valgrind"]:
         v = T.get("versions", {}).get(k)
         if v:
             L.append("| %s | %s |" % (k, v))
@@ -315,6 +357,22 @@ def report(R, path, started, load_before, load_after, elapsed):
         cells = [ratio(ours, vals(R, "eval", t, eng))[1] or "–" for t in tools[1:]]
         L.append("| %s | %s |" % (meta["engines"][eng]["title"], " | ".join(cells)))
     L.append("")
+    L.append("Instructions per evaluation (callgrind, %d rows x 2 passes; counts only the evaluation call: "
+             "`Evaluator::evaluate` / `Engine::process`). Unlike the wall clock these do not depend on the load "
+             "of the machine:" % CG_ROWS)
+    L.append("")
+    if not R.available("valgrind"):
+        L.append("not available: %s" % R.why_not("valgrind"))
+    else:
+        L.append("| engine | ours | fuzzylite (res 100) | fuzzylite (res 1000) | ratio vs res 100 | ratio vs res 1000 |")
+        L.append("|---|---|---|---|---|---|")
+        for eng in ENGINES:
+            o = vals(R, "callgrind", "ours", eng)
+            f1, f2 = vals(R, "callgrind", "fuzzylite-100", eng), vals(R, "callgrind", "fuzzylite-1000", eng)
+            rt = lambda f: "%.1fx" % (f[0] / o[0]) if (o and f) else "–"  # noqa: E731
+            L.append("| %s | %s | %s | %s | %s | %s |" % (
+                meta["engines"][eng]["title"], *("%.0f" % v[0] if v else "–" for v in (o, f1, f2)), rt(f1), rt(f2)))
+    L.append("")
     L.append("## 2. Accuracy (max |output − exact centroid| / output range)")
     L.append("")
     L.append("The reference is the closed-form centroid of the piecewise-linear aggregated set "
@@ -336,8 +394,8 @@ def report(R, path, started, load_before, load_after, elapsed):
     if R.available("ours"):
         L.append("Ours evaluated the engines %s." % (
             "read from the FCL files" if R.available("ours_fcl") else
-            "built in code from the JSON definition (native Triangle/Trapezoid/Ramp shapes), since our FCL "
-            "loader was not available: " + R.why_not("ours_fcl")))
+            "built in code from the JSON definition (native Triangle/Trapezoid/Ramp shapes), since " +
+            R.why_not("ours_fcl")))
         cross = []
         for eng in ENGINES:
             a = read_floats(out_path(R.build, "ours", eng))
@@ -414,6 +472,10 @@ def report(R, path, started, load_before, load_after, elapsed):
     for t, need in (("fuzzylite-100", 30), ("fuzzylite-1000", 200)):
         m, _ = ratio(ours_pd, vals(R, "eval", t, "pd25"))
         target("PD engine ≥ %dx %s" % (need, TOOL_NAMES[t]), m and "%.1fx" % m, m is not None and m >= need)
+    for t in ("fuzzylite-100", "fuzzylite-1000"):
+        o, f = vals(R, "callgrind", "ours", "pd25"), vals(R, "callgrind", t, "pd25")
+        if o and f:
+            L.append("| (same, in instructions per evaluation: %s) | %.1fx | reported |" % (TOOL_NAMES[t], f[0] / o[0]))
     errs = [acc.get(("ours", e)) for e in ENGINES]
     errs = [e for e in errs if e is not None]
     target("ours error ≤ 1e-9 of output range (all engines)", "%.2e" % max(errs) if errs else None,
@@ -428,6 +490,9 @@ def report(R, path, started, load_before, load_after, elapsed):
     a, b = vals(R, "eval", "ours", "r125"), ours_pd
     m = statistics.median(b) / statistics.median(a) if a and b else None
     target("125-rule time per evaluation ≤ 3x the 25-rule (PD)", m and "%.2fx" % m, m is not None and m <= 3)
+    a, b = vals(R, "callgrind", "ours", "r125"), vals(R, "callgrind", "ours", "pd25")
+    if a and b:
+        L.append("| (same, in instructions per evaluation) | %.2fx | reported |" % (a[0] / b[0]))
     m, _ = ratio(vals(R, "load", "fuzzylite", 1), vals(R, "load", "ours", 1))
     target("parser ≥ 10x fuzzylite importer on 1 MB", m and "%.1fx" % m, m is not None and m >= 10)
     o1, o8 = vals(R, "load", "ours", 1), vals(R, "load", "ours", 8)
@@ -483,6 +548,8 @@ def main():
         if rnd < 3:
             print("round %d/%d: biped" % (rnd + 1, ROUNDS), flush=True)
             measure_biped(R, rnd)
+    print("instruction counts (callgrind)", flush=True)
+    measure_callgrind(R)
     report(R, results, started, lb, loadavg(), time.time() - t0)
     print("wrote %s" % results)
 

@@ -5,7 +5,7 @@
 #   benches/compare/run.sh            # full run, about 10 minutes on 2 cores
 #   ROUNDS=3 PY_ROUNDS=1 benches/compare/run.sh   # quicker, noisier
 #
-# Steps: install what is missing (Debian: fuzzylite libfuzzylite-dev g++; PyPI:
+# Steps: install what is missing (Debian: fuzzylite libfuzzylite-dev g++ valgrind; PyPI:
 # pyfuzzylite scikit-fuzzy and the modules scikit-fuzzy imports without declaring them),
 # build the C++ timer against libfuzzylite (-O2) and our timer (cargo --release), generate
 # the engines / inputs / exact references / big FCL files (gen.py), then measure in
@@ -60,6 +60,10 @@ if [ "${NO_INSTALL:-0}" != 1 ]; then
         { apt-get update && apt-get install -y fuzzylite libfuzzylite-dev g++; } >>"$LOG" 2>&1 \
             || say "apt-get failed (see $LOG)"
     fi
+    if ! command -v valgrind >/dev/null; then
+        say "installing valgrind (apt-get), for instruction counts"
+        { apt-get update && apt-get install -y valgrind; } >>"$LOG" 2>&1 || say "apt-get valgrind failed (see $LOG)"
+    fi
     if ! python3 -c 'import fuzzylite, numpy' 2>/dev/null; then
         say "installing pyfuzzylite (pip)"
         python3 -m pip install -q pyfuzzylite >>"$LOG" 2>&1 || say "pip pyfuzzylite failed (see $LOG)"
@@ -98,6 +102,12 @@ else
     tool skfuzzy fail "python module skfuzzy not importable"
 fi
 version python "$(python3 --version 2>&1)"
+if command -v valgrind >/dev/null; then
+    tool valgrind ok ""
+    version valgrind "$(valgrind --version)"
+else
+    tool valgrind fail "valgrind not installed"
+fi
 
 # ---------------------------------------------------------------- ours (Rust)
 say "building our timer (cargo build --release -p compare-ours)"
@@ -134,7 +144,7 @@ say "generating engines, $N_INPUTS input rows per engine, exact references, FCL 
 if [ -x "${OURS:-/nonexistent}" ] && "$OURS" load "$BUILD/engines/pd25.fcl" 1 >/dev/null 2>>"$LOG"; then
     tool ours_fcl ok ""
 else
-    tool ours_fcl fail "our FCL loader is not available (compare-ours load failed, see build.log)"
+    tool ours_fcl fail "our FCL loader is not available yet (compare-ours load failed, see build.log)"
 fi
 
 # ---------------------------------------------------------------- measure
