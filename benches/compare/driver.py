@@ -150,7 +150,7 @@ def measure_callgrind(R):
         if R.available("ours"):
             src = os.path.join(b, "engines", eng + (".fcl" if R.available("ours_fcl") else ".json"))
             plan.append(("ours", [R.tools["ours"]["bin"], "eval", src, small, "0", out_path(b, "cg", eng)],
-                         "fuzzy::eval::Evaluator::evaluate"))
+                         "compare_ours::eval_one"))
         if R.available("fuzzylite"):
             for res in (100, 1000):
                 plan.append(("fuzzylite-%d" % res, [R.tools["fuzzylite"]["bin"], "eval",
@@ -162,6 +162,21 @@ def measure_callgrind(R):
                 R.add("callgrind", tool, eng, ir / (2 * CG_ROWS))
             else:
                 R.errors[("callgrind", tool, eng)] = "callgrind run failed"
+
+
+def measure_callgrind_load(R):
+    if not R.available("valgrind"):
+        return
+    f = os.path.join(R.build, "fcl", "big_1mb.fcl")
+    plan = []
+    if R.available("ours_fcl"):
+        plan.append(("ours", [R.tools["ours"]["bin"], "load", f, "1"], "compare_ours::engine_from_fcl_text"))
+    if R.available("fuzzylite"):
+        plan.append(("fuzzylite", [R.tools["fuzzylite"]["bin"], "load", f, "1"], "fl::FclImporter::fromString*"))
+    for tool, cmd, toggle in plan:
+        ir = callgrind_ir(cmd, toggle)
+        if ir:
+            R.add("callgrind-load", tool, 1, ir)
 
 
 def measure_load(R, rnd):
@@ -427,6 +442,12 @@ def report(R, path, started, load_before, load_after, elapsed):
             med_range(f, ms) or ("not measured (1 and 8 MB only)" if mb not in (1, 8)
                                  else na(R, ("load", "fuzzylite", mb), "fuzzylite")),
             r or "–", "%.0f" % (fm["bytes"] / 1e6 / statistics.median(o)) if o else "–"))
+    co, cf = vals(R, "callgrind-load", "ours", 1), vals(R, "callgrind-load", "fuzzylite", 1)
+    if co or cf:
+        L.append("")
+        L.append("Instructions for one load of big_1mb.fcl (callgrind): ours %s, fuzzylite %s%s." % (
+            "%.0fM" % (co[0] / 1e6) if co else "–", "%.0fM" % (cf[0] / 1e6) if cf else "–",
+            " (ratio %.1fx)" % (cf[0] / co[0]) if co and cf else ""))
     loaded = [s for s in R.samples if s["part"] == "load" and s["tool"] == "fuzzylite"]
     if loaded:
         s = loaded[-1]
@@ -495,6 +516,9 @@ def report(R, path, started, load_before, load_after, elapsed):
         L.append("| (same, in instructions per evaluation) | %.2fx | reported |" % (a[0] / b[0]))
     m, _ = ratio(vals(R, "load", "fuzzylite", 1), vals(R, "load", "ours", 1))
     target("parser ≥ 10x fuzzylite importer on 1 MB", m and "%.1fx" % m, m is not None and m >= 10)
+    co, cf = vals(R, "callgrind-load", "ours", 1), vals(R, "callgrind-load", "fuzzylite", 1)
+    if co and cf:
+        L.append("| (same, in instructions) | %.1fx | reported |" % (cf[0] / co[0]))
     o1, o8 = vals(R, "load", "ours", 1), vals(R, "load", "ours", 8)
     if o1 and o8:
         per = (statistics.median(o8) / meta["fcl"]["big_8mb"]["bytes"]) / (
@@ -550,6 +574,7 @@ def main():
             measure_biped(R, rnd)
     print("instruction counts (callgrind)", flush=True)
     measure_callgrind(R)
+    measure_callgrind_load(R)
     report(R, results, started, lb, loadavg(), time.time() - t0)
     print("wrote %s" % results)
 

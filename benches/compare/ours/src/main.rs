@@ -18,8 +18,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use fuzzy::{
-    Defuzzifier, Engine, EngineDef, Expr, InputVariable, OutputVariable, Rule, RuleBlock, SNorm,
-    Shape, TNorm,
+    Defuzzifier, Engine, EngineDef, Evaluator, Expr, InputVariable, OutputVariable, Rule,
+    RuleBlock, SNorm, Shape, TNorm,
 };
 use serde::Deserialize;
 
@@ -156,11 +156,15 @@ fn engine_from_json(path: &Path) -> Result<Engine> {
     Ok(def.rule_block(block).build()?)
 }
 
+/// Text → ready engine: parse and lower (lints off: fuzzylite's importer does not lint
+/// either), then validate and index (`Engine::new`), the same work fuzzylite's
+/// `FclImporter::fromString` does before an engine can evaluate.
+///
+/// Never inlined: `driver.py` counts its instructions with callgrind by this name.
+#[inline(never)]
 fn engine_from_fcl_text(text: &str) -> Result<Engine> {
-    Err(Error::Fcl(format!(
-        "fcl-parser is not wired in yet ({} bytes not parsed)",
-        text.len()
-    )))
+    let def = fcl_parser::parse(text).map_err(|e| Error::Fcl(e.to_string()))?;
+    Ok(Engine::new(def)?)
 }
 
 fn load_engine(path: &Path) -> Result<Engine> {
@@ -215,6 +219,17 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(io)
 }
 
+/// One evaluation. Never inlined: `driver.py` counts its instructions with callgrind by
+/// this name (fuzzylite's side is `fl::Engine::process()`).
+#[inline(never)]
+fn eval_one(
+    ev: &mut Evaluator,
+    row: &[f64],
+    out: &mut [f64],
+) -> std::result::Result<(), fuzzy::Error> {
+    ev.evaluate(row, out)
+}
+
 fn eval_mode(engine_path: &Path, csv: &Path, min_seconds: f64, out_path: &Path) -> Result<()> {
     let engine = load_engine(engine_path)?;
     if engine.num_outputs() != 1 {
@@ -236,7 +251,7 @@ fn eval_mode(engine_path: &Path, csv: &Path, min_seconds: f64, out_path: &Path) 
             start = Instant::now();
         }
         for (r, row) in rows.chunks_exact(ni).enumerate() {
-            ev.evaluate(black_box(row), &mut out)?;
+            eval_one(&mut ev, black_box(row), &mut out)?;
             results[r] = black_box(out[0]);
         }
         if pass >= 0 {
@@ -298,7 +313,7 @@ fn run(args: &[String]) -> Result<()> {
     };
     match args {
         [m] if m == "--describe" => {
-            println!("fuzzy {}", env!("CARGO_PKG_VERSION"));
+            println!("fuzzy {v}, fcl-parser {v}", v = env!("CARGO_PKG_VERSION"));
             Ok(())
         }
         [m, e, c, s, o] if m == "eval" => {
