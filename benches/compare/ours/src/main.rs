@@ -114,7 +114,11 @@ fn shape(t: &JsonTerm) -> Result<Shape> {
 }
 
 fn engine_from_json(path: &Path) -> Result<Engine> {
-    let j: JsonEngine = serde_json::from_str(&read(path)?).map_err(|source| Error::Json {
+    engine_from_json_text(&read(path)?, path)
+}
+
+fn engine_from_json_text(text: &str, path: &Path) -> Result<Engine> {
+    let j: JsonEngine = serde_json::from_str(text).map_err(|source| Error::Json {
         path: path.to_owned(),
         source,
     })?;
@@ -332,5 +336,80 @@ fn main() -> ExitCode {
             eprintln!("compare-ours: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Both shoulders, a trapezoid and an OR rule, in the two forms the harness writes
+    // (engines.py: to_json and to_fcl). The JSON path maps shoulders to ramps by hand,
+    // so the two must agree everywhere, including beyond the shoulders' ends.
+    const JSON: &str = r#"{"name": "t", "inputs": [{"name": "x", "range": [0, 10], "terms": [
+        {"name": "lo", "kind": "L", "params": [2, 5]},
+        {"name": "mid", "kind": "trap", "params": [2, 4, 6, 8]},
+        {"name": "hi", "kind": "R", "params": [5, 9]}]}],
+      "output": {"name": "y", "range": [0, 30], "terms": [
+        {"name": "a", "kind": "tri", "params": [0, 5, 12]},
+        {"name": "b", "kind": "tri", "params": [18, 25, 32]}]},
+      "rules": [{"connective": "or", "if": [["x", "lo"], ["x", "mid"]], "then": ["y", "a"]},
+                {"connective": "and", "if": [["x", "hi"]], "then": ["y", "b"]}]}"#;
+    const FCL: &str = "FUNCTION_BLOCK t
+VAR_INPUT x : REAL; END_VAR
+VAR_OUTPUT y : REAL; END_VAR
+FUZZIFY x
+  TERM lo := (2, 1) (5, 0);
+  TERM mid := (2, 0) (4, 1) (6, 1) (8, 0);
+  TERM hi := (5, 0) (9, 1);
+END_FUZZIFY
+DEFUZZIFY y
+  TERM a := (0, 0) (5, 1) (12, 0);
+  TERM b := (18, 0) (25, 1) (32, 0);
+  ACCU : MAX; METHOD : COG; DEFAULT := 0; RANGE := (0 .. 30);
+END_DEFUZZIFY
+RULEBLOCK r
+  AND : MIN; OR : MAX; ACT : MIN;
+  RULE 1 : IF x IS lo OR x IS mid THEN y IS a;
+  RULE 2 : IF x IS hi THEN y IS b;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+";
+
+    #[test]
+    fn json_and_fcl_definitions_agree() -> Result<()> {
+        let a = engine_from_json_text(JSON, Path::new("t.json"))?;
+        let b = engine_from_fcl_text(FCL)?;
+        let (mut ea, mut eb) = (a.evaluator(), b.evaluator());
+        let (mut ya, mut yb) = ([0.0], [0.0]);
+        for i in 0..=120 {
+            let x = -1.0 + f64::from(i) * 0.1;
+            eval_one(&mut ea, &[x], &mut ya)?;
+            eval_one(&mut eb, &[x], &mut yb)?;
+            assert!(
+                (ya[0] - yb[0]).abs() <= 1e-12,
+                "x = {x}: json {} vs fcl {}",
+                ya[0],
+                yb[0]
+            );
+        }
+        // Only 'a' fires at x = 1 (lo = 1): the centroid of the a triangle is (0+5+12)/3.
+        eval_one(&mut ea, &[1.0], &mut ya)?;
+        assert!((ya[0] - 17.0 / 3.0).abs() < 1e-12, "{}", ya[0]);
+        Ok(())
+    }
+
+    #[test]
+    fn csv_with_wrong_column_count_is_an_error() {
+        let dir = std::env::temp_dir().join(format!("compare-ours-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let p = dir.join("bad.csv");
+        std::fs::write(&p, "a,b\n1,2\n3\n").expect("write");
+        match read_csv(&p, 2) {
+            Err(Error::Csv { line, .. }) => assert_eq!(line, 3),
+            other => panic!("expected a CSV error, got {other:?}"),
+        }
+        assert!(matches!(read_csv(&p, 3), Err(Error::Csv { line: 2, .. })));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
