@@ -32,8 +32,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let s = &run.summary;
     print!("{}", s.table());
     match s.t_settled_5deg {
-        Some(t) => println!("your controller keeps every joint within 5° of Table 4 from t = {t:.3} s"),
-        None => println!("your controller does not settle within 5° in {:.1} s", s.duration),
+        Some(t) => {
+            println!("your controller keeps every joint within 5° of Table 4 from t = {t:.3} s")
+        }
+        None => println!(
+            "your controller does not settle within 5° in {:.1} s",
+            s.duration
+        ),
     }
     // The full trajectory is there too (one sample per millisecond).
     let last = run.trajectory.samples.last().ok_or("empty run")?;

@@ -24,7 +24,9 @@ pub fn parse_duration(text: &str) -> std::result::Result<f64, String> {
     };
     match num.trim().parse::<f64>() {
         Ok(v) if v > 0.0 && v.is_finite() => Ok(v * scale),
-        _ => Err(format!("`{text}` is not a positive duration (e.g. 1ms, 0.5s)")),
+        _ => Err(format!(
+            "`{text}` is not a positive duration (e.g. 1ms, 0.5s)"
+        )),
     }
 }
 
@@ -86,7 +88,10 @@ pub fn simulate(a: &SimulateArgs) -> Result<()> {
 /// # Errors
 /// Any error of either run.
 pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
-    let dir = a.scenarios.clone().unwrap_or_else(report::shipped_scenarios);
+    let dir = a
+        .scenarios
+        .clone()
+        .unwrap_or_else(report::shipped_scenarios);
     let [w, s] = report::reproduce(&dir, &a.out)?;
     print!("{}\n{}", w.table(), s.table());
     println!("report: {}", a.out.join("report.md").display());
@@ -98,7 +103,11 @@ pub fn reproduce(a: &ReproduceArgs) -> Result<()> {
 /// # Errors
 /// Bad parameters, scenario errors, output errors.
 pub fn sweep(a: &SweepArgs) -> Result<()> {
-    let axes = a.params.iter().map(|p| Axis::parse(p)).collect::<Result<Vec<_>>>()?;
+    let axes = a
+        .params
+        .iter()
+        .map(|p| Axis::parse(p))
+        .collect::<Result<Vec<_>>>()?;
     if axes.len() > 2 {
         return Err(Error::InvalidParameter {
             key: "--param".into(),

@@ -218,7 +218,10 @@ pub fn llc_file_tmax(def: &EngineDef, path: &Path) -> Result<f64> {
         }
     }
     if !(tmax > 0.0 && tmax.is_finite()) {
-        return Err(iface(path, "the LLC's torque terms all peak at 0: no Tmax to scale".into()));
+        return Err(iface(
+            path,
+            "the LLC's torque terms all peak at 0: no Tmax to scale".into(),
+        ));
     }
     Ok(tmax)
 }
@@ -229,7 +232,10 @@ pub fn llc_file_tmax(def: &EngineDef, path: &Path) -> Result<f64> {
 /// [`Error::Controller`] if `tmax` is not positive or a term cannot be scaled.
 pub fn set_llc_tmax(def: &mut EngineDef, tmax: f64, path: &Path) -> Result<()> {
     if !(tmax > 0.0 && tmax.is_finite()) {
-        return Err(iface(path, format!("controller.tmax must be > 0, got {tmax}")));
+        return Err(iface(
+            path,
+            format!("controller.tmax must be > 0, got {tmax}"),
+        ));
     }
     let f = tmax / llc_file_tmax(def, path)?;
     if f == 1.0 {
@@ -238,7 +244,10 @@ pub fn set_llc_tmax(def: &mut EngineDef, tmax: f64, path: &Path) -> Result<()> {
     let out = &mut def.outputs[0];
     for t in &mut out.terms {
         if !scale_shape(&mut t.shape, f) {
-            return Err(iface(path, format!("cannot scale torque term `{}` to a new tmax", t.name)));
+            return Err(iface(
+                path,
+                format!("cannot scale torque term `{}` to a new tmax", t.name),
+            ));
         }
     }
     if let Some((lo, hi)) = out.range.as_mut().map(|r| (&mut r.0, &mut r.1)) {
@@ -271,7 +280,10 @@ pub fn set_hlc_mu(def: &mut EngineDef, mu: f64, path: &Path) -> Result<()> {
         }
     }
     if n == 0 {
-        return Err(iface(path, "the HLC has no singleton term `mu` to set controller.mu on".into()));
+        return Err(iface(
+            path,
+            "the HLC has no singleton term `mu` to set controller.mu on".into(),
+        ));
     }
     Ok(())
 }
@@ -377,7 +389,10 @@ impl Controller {
                 .ok_or_else(|| {
                     iface(
                         hlc_path,
-                        format!("the HLC has no output `{name}` (it has: {})", names(&mut hlc_engine.output_names())),
+                        format!(
+                            "the HLC has no output `{name}` (it has: {})",
+                            names(&mut hlc_engine.output_names())
+                        ),
                     )
                 })?
                 .0;
@@ -416,13 +431,21 @@ impl Controller {
     ///
     /// # Errors
     /// [`Error::Fuzzy`] if an engine rejects its inputs (e.g. NaN from a diverged state).
-    pub fn evaluate(&mut self, y_point: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]) -> Result<()> {
+    pub fn evaluate(
+        &mut self,
+        y_point: f64,
+        q: &[f64; NQ],
+        qd: &[f64; NQ],
+        tau: &mut [f64; NQ],
+    ) -> Result<()> {
         let u = self.normalise(y_point);
         let mut raw = [0.0; NQ];
-        self.hlc.evaluate(&[u], &mut raw).map_err(|source| Error::Fuzzy {
-            what: "HLC evaluation".into(),
-            source,
-        })?;
+        self.hlc
+            .evaluate(&[u], &mut raw)
+            .map_err(|source| Error::Fuzzy {
+                what: "HLC evaluation".into(),
+                source,
+            })?;
         for (k, &slot) in self.hlc_out.iter_mut().zip(&self.hlc_slots) {
             *k = raw[slot];
         }
@@ -438,10 +461,12 @@ impl Controller {
             let k = self.hlc_out[i];
             inp[self.llc_slots[0]] = k * (self.q_des[i] - q[i]);
             inp[self.llc_slots[1]] = k * (0.0 - qd[i]);
-            self.llc.evaluate(&inp, &mut out).map_err(|source| Error::Fuzzy {
-                what: format!("LLC evaluation for joint {}", i + 1),
-                source,
-            })?;
+            self.llc
+                .evaluate(&inp, &mut out)
+                .map_err(|source| Error::Fuzzy {
+                    what: format!("LLC evaluation for joint {}", i + 1),
+                    source,
+                })?;
             tau[i] = out[0];
         }
         self.last = ControlOutput {
@@ -492,7 +517,9 @@ mod tests {
     const TMAX: f64 = 1.24;
 
     fn parse(name: &str, text: &str) -> EngineDef {
-        FclSource::builtin(name, text).parse().expect("shipped FCL parses")
+        FclSource::builtin(name, text)
+            .parse()
+            .expect("shipped FCL parses")
     }
 
     fn llc_eval(text: &str) -> Evaluator {
@@ -516,14 +543,21 @@ mod tests {
             [-0.5, 0.0, 0.5, 1.0, 1.0],
             [0.0, 0.5, 1.0, 1.0, 1.0],
         ];
-        for (text, se, sv) in [(BUILTIN_LLC, PI / 4.0, PI / 8.0), (BUILTIN_LLC_SWAPPED, PI / 8.0, PI / 4.0)] {
+        for (text, se, sv) in [
+            (BUILTIN_LLC, PI / 4.0, PI / 8.0),
+            (BUILTIN_LLC_SWAPPED, PI / 8.0, PI / 4.0),
+        ] {
             let mut ev = llc_eval(text);
             for (r, row) in table.iter().enumerate() {
                 for (c, want) in row.iter().enumerate() {
                     let e = (c as f64 - 2.0) * se;
                     let ed = (r as f64 - 2.0) * sv;
                     let got = torque(&mut ev, e, ed);
-                    assert!((got - want * TMAX).abs() < 1e-12, "e={e} ed={ed}: {got} vs {}", want * TMAX);
+                    assert!(
+                        (got - want * TMAX).abs() < 1e-12,
+                        "e={e} ed={ed}: {got} vs {}",
+                        want * TMAX
+                    );
                 }
             }
         }
@@ -538,7 +572,10 @@ mod tests {
                 let (e, ed) = (i as f64 * 0.1, j as f64 * 0.07);
                 let t = torque(&mut ev, e, ed);
                 let m = torque(&mut ev, -e, -ed);
-                assert!((t + m).abs() < 1e-12, "odd symmetry at ({e}, {ed}): {t} vs {m}");
+                assert!(
+                    (t + m).abs() < 1e-12,
+                    "odd symmetry at ({e}, {ed}): {t} vs {m}"
+                );
                 max = max.max(t.abs());
             }
         }
@@ -593,13 +630,21 @@ mod tests {
             let mut tau = [0.0; NQ];
             for i in -20..=120 {
                 let u = i as f64 / 100.0;
-                c.evaluate(u, &[0.0; NQ], &[0.0; NQ], &mut tau).expect("evaluates");
+                c.evaluate(u, &[0.0; NQ], &[0.0; NQ], &mut tau)
+                    .expect("evaluates");
                 let p = c.last.shares;
-                assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12, "u={u}: shares {p:?}");
+                assert!(
+                    (p.iter().sum::<f64>() - 1.0).abs() < 1e-12,
+                    "u={u}: shares {p:?}"
+                );
                 assert!(p.iter().filter(|x| **x > 0.0).count() <= 2, "u={u}: {p:?}");
                 let want = eq8(p, want_mu);
                 for (k, w) in c.last.k.iter().zip(&want) {
-                    assert!((k - w).abs() < 1e-12, "u={u}: K {:?} vs eq. (8) {want:?}", c.last.k);
+                    assert!(
+                        (k - w).abs() < 1e-12,
+                        "u={u}: K {:?} vs eq. (8) {want:?}",
+                        c.last.k
+                    );
                 }
             }
         }
@@ -617,7 +662,10 @@ mod tests {
         let mut ev = llc_eval(BUILTIN_LLC_SWAPPED);
         assert!((tau[0] - torque(&mut ev, 0.2, -0.1)).abs() < 1e-12);
         assert!((tau[1] - torque(&mut ev, 0.1, -0.05)).abs() < 1e-12);
-        assert!(tau[0] > tau[1] && tau[1] > 0.0, "restoring torque toward q_des: {tau:?}");
+        assert!(
+            tau[0] > tau[1] && tau[1] > 0.0,
+            "restoring torque toward q_des: {tau:?}"
+        );
     }
 
     #[test]
@@ -625,13 +673,26 @@ mod tests {
         let hlc = || (parse("hlc", BUILTIN_HLC), Path::new("hlc.fcl"));
         // An LLC with a renamed input.
         let bad = BUILTIN_LLC.replace("velocity_error", "speed_error");
-        let err = Controller::new((parse("llc", &bad), Path::new("bad.fcl")), hlc(), [0.0; NQ], [0.0, 1.0])
-            .expect_err("must fail");
+        let err = Controller::new(
+            (parse("llc", &bad), Path::new("bad.fcl")),
+            hlc(),
+            [0.0; NQ],
+            [0.0, 1.0],
+        )
+        .expect_err("must fail");
         let msg = err.to_string();
-        assert!(msg.contains("bad.fcl") && msg.contains("velocity_error"), "{msg}");
+        assert!(
+            msg.contains("bad.fcl") && msg.contains("velocity_error"),
+            "{msg}"
+        );
         // An HLC used as the LLC: wrong input and output counts.
-        let err = Controller::new((parse("hlc", BUILTIN_HLC), Path::new("x.fcl")), hlc(), [0.0; NQ], [0.0, 1.0])
-            .expect_err("must fail");
+        let err = Controller::new(
+            (parse("hlc", BUILTIN_HLC), Path::new("x.fcl")),
+            hlc(),
+            [0.0; NQ],
+            [0.0, 1.0],
+        )
+        .expect_err("must fail");
         assert!(err.to_string().contains("exactly"), "{err}");
         // An LLC used as the HLC.
         let err = Controller::new(
@@ -644,10 +705,17 @@ mod tests {
         assert!(err.to_string().contains("K1..K6"), "{err}");
         // A syntax error is reported with line and column.
         let broken = BUILTIN_HLC.replace("END_FUZZIFY", "END_FUZZ");
-        let err = FclSource::builtin("hlc.fcl", &broken).parse().expect_err("must fail");
+        let err = FclSource::builtin("hlc.fcl", &broken)
+            .parse()
+            .expect_err("must fail");
         assert!(err.to_string().contains("hlc.fcl>:"), "{err}");
         // mu on an HLC without a `mu` term.
-        let mut d = parse("hlc", &BUILTIN_HLC.replace("TERM mu", "TERM big").replace("IS mu", "IS big"));
+        let mut d = parse(
+            "hlc",
+            &BUILTIN_HLC
+                .replace("TERM mu", "TERM big")
+                .replace("IS mu", "IS big"),
+        );
         assert!(set_hlc_mu(&mut d, 2.0, Path::new("h")).is_err());
     }
 
@@ -656,6 +724,9 @@ mod tests {
         let mut c = controller(None);
         let mut tau = [0.0; NQ];
         let q = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
-        assert!(matches!(c.evaluate(0.5, &q, &[0.0; NQ], &mut tau), Err(Error::Fuzzy { .. })));
+        assert!(matches!(
+            c.evaluate(0.5, &q, &[0.0; NQ], &mut tau),
+            Err(Error::Fuzzy { .. })
+        ));
     }
 }

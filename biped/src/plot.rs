@@ -10,33 +10,10 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::trajectory::{write_atomic, Trajectory};
 
-/// Why a figure could not be produced.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// The drawing library failed.
-    #[error("drawing {figure}: {message}")]
-    Draw {
-        /// Figure file stem.
-        figure: String,
-        /// What the library said.
-        message: String,
-    },
-    /// Writing a file failed.
-    #[error("writing {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// Nothing to draw.
-    #[error("{0}: no data to plot")]
-    Empty(String),
-}
-
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -80,11 +57,11 @@ pub trait Figure {
 /// Renders `fig` to `dir/stem.svg` and `dir/stem.png`, returning both paths.
 ///
 /// # Errors
-/// [`PlotError`] if drawing or writing fails; no file is left half-written.
-pub fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<[PathBuf; 2], PlotError> {
+/// [`Error::Plot`] or [`Error::Io`] if drawing or writing fails; no file is left half-written.
+pub fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<[PathBuf; 2]> {
     ensure_font();
     let (w, h) = fig.size();
-    let draw_err = |e: Box<dyn std::error::Error>| PlotError::Draw {
+    let draw_err = |e: Box<dyn std::error::Error>| Error::Plot {
         figure: stem.to_string(),
         message: e.to_string(),
     };
@@ -100,24 +77,24 @@ pub fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<[PathBuf; 2], 
         fig.draw(&root).map_err(draw_err)?;
         root.present().map_err(|e| draw_err(Box::new(e)))?;
     }
-    let png = encode_png(&rgb, w, h).map_err(|e| PlotError::Draw {
+    let png = encode_png(&rgb, w, h).map_err(|e| Error::Plot {
         figure: stem.to_string(),
         message: e.to_string(),
     })?;
     let svg_path = dir.join(format!("{stem}.svg"));
     let png_path = dir.join(format!("{stem}.png"));
-    write_atomic(&svg_path, svg.as_bytes()).map_err(|source| PlotError::Io {
+    write_atomic(&svg_path, svg.as_bytes()).map_err(|source| Error::Io {
         path: svg_path.clone(),
         source,
     })?;
-    write_atomic(&png_path, &png).map_err(|source| PlotError::Io {
+    write_atomic(&png_path, &png).map_err(|source| Error::Io {
         path: png_path.clone(),
         source,
     })?;
     Ok([svg_path, png_path])
 }
 
-fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> std::result::Result<Vec<u8>, png::EncodingError> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
@@ -431,9 +408,15 @@ impl Figure for StripFigure<'_> {
 }
 
 /// An animated SVG (SMIL) of the recovery, looping, in real time.
-pub fn animated_svg(tr: &Trajectory, frame_dt: f64) -> Result<String, PlotError> {
+///
+/// # Errors
+/// [`Error::Plot`] for an empty trajectory.
+pub fn animated_svg(tr: &Trajectory, frame_dt: f64) -> Result<String> {
     if tr.samples.is_empty() {
-        return Err(PlotError::Empty("animation".into()));
+        return Err(Error::Plot {
+            figure: "recovery".into(),
+            message: "no samples to animate".into(),
+        });
     }
     let g = &tr.geometry;
     let t0 = tr.samples[0].t;
@@ -707,10 +690,13 @@ impl Figure for MapPlot {
 /// (SVG + PNG each) and `recovery.svg` (animated). Returns the paths written.
 ///
 /// # Errors
-/// [`PlotError`] on the first failure.
-pub fn run_figures(tr: &Trajectory, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+/// [`Error::Plot`] or [`Error::Io`] on the first failure.
+pub fn run_figures(tr: &Trajectory, dir: &Path) -> Result<Vec<PathBuf>> {
     if tr.samples.is_empty() {
-        return Err(PlotError::Empty(tr.name.clone()));
+        return Err(Error::Plot {
+            figure: tr.name.clone(),
+            message: "no samples to plot".into(),
+        });
     }
     let mut out = Vec::new();
     out.extend(save(&AnglesFigure(tr), dir, "fig9a")?);
@@ -719,7 +705,7 @@ pub fn run_figures(tr: &Trajectory, dir: &Path) -> Result<Vec<PathBuf>, PlotErro
     out.extend(save(&StripFigure(tr), dir, "postures")?);
     let svg = animated_svg(tr, 0.02)?;
     let p = dir.join("recovery.svg");
-    write_atomic(&p, svg.as_bytes()).map_err(|source| PlotError::Io {
+    write_atomic(&p, svg.as_bytes()).map_err(|source| Error::Io {
         path: p.clone(),
         source,
     })?;

@@ -19,16 +19,6 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
     }
 }
 
-fn plot_err(e: plot::PlotError) -> Error {
-    match e {
-        plot::PlotError::Io { path, source } => Error::Io { path, source },
-        other => Error::Plot {
-            figure: String::new(),
-            message: other.to_string(),
-        },
-    }
-}
-
 /// Writes a run into `dir` (created if missing): `trajectory.csv`, `summary.json`,
 /// `fig9a`, `fig9b`, `fig10`, `postures` (SVG + PNG) and `recovery.svg`. Every file is
 /// written completely or not at all. Returns the paths.
@@ -48,7 +38,7 @@ pub fn write_run(dir: &Path, run: &Run) -> Result<Vec<PathBuf>> {
     })?;
     write_atomic(&json, format!("{text}\n").as_bytes()).map_err(io_err(&json))?;
     out.push(json);
-    out.extend(plot::run_figures(&run.trajectory, dir).map_err(plot_err)?);
+    out.extend(plot::run_figures(&run.trajectory, dir)?);
     Ok(out)
 }
 
@@ -58,7 +48,9 @@ pub fn progress_bar(len: u64, what: &str) -> Option<indicatif::ProgressBar> {
         return None;
     }
     let pb = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed}") {
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed}")
+    {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_message(what.to_string());
@@ -127,7 +119,8 @@ fn rows() -> Vec<Row> {
                 let h = s.shares_t0.hip;
                 (
                     format!("{:.1} % / {:.1} %", 100.0 * h, 100.0 * s.shares_t0.ankle),
-                    (h - 0.23).abs() <= 0.1 * 0.23 && (s.shares_t0.ankle - 0.77).abs() <= 0.1 * 0.77,
+                    (h - 0.23).abs() <= 0.1 * 0.23
+                        && (s.shares_t0.ankle - 0.77).abs() <= 0.1 * 0.77,
                 )
             },
         },
@@ -170,7 +163,10 @@ fn rows() -> Vec<Row> {
             check: |s, v| {
                 let at0 = s.saturated_at_t0.iter().filter(|b| **b).count();
                 if v == 0 {
-                    (format!("{} of 6 ever", s.joints_saturating), s.joints_saturating == 0)
+                    (
+                        format!("{} of 6 ever", s.joints_saturating),
+                        s.joints_saturating == 0,
+                    )
                 } else {
                     (format!("{at0} of 6 at t = 0"), at0 == 6)
                 }
@@ -182,7 +178,10 @@ fn rows() -> Vec<Row> {
             target: ["< 1e-9 m", "< 1e-12 m"],
             check: |s, v| {
                 let lim = if v == 0 { 1e-9 } else { 1e-12 };
-                (format!("{:.1e} m", s.max_constraint_norm), s.max_constraint_norm < lim)
+                (
+                    format!("{:.1e} m", s.max_constraint_norm),
+                    s.max_constraint_norm < lim,
+                )
             },
         },
     ]
@@ -192,7 +191,10 @@ fn rows() -> Vec<Row> {
 /// are linked from the sub-directories `dirs`.
 pub fn report_markdown(runs: [&Summary; 2], dirs: [&str; 2]) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "# Recovery from a loss of balance: the paper's scenario, reproduced\n");
+    let _ = writeln!(
+        md,
+        "# Recovery from a loss of balance: the paper's scenario, reproduced\n"
+    );
     let _ = writeln!(
         md,
         "Cocaud & Jnifene's 6-DOF biped in dual support, Table 3 start (projected onto the \
@@ -251,18 +253,39 @@ pub fn report_markdown(runs: [&Summary; 2], dirs: [&str; 2]) -> String {
         ("simulated time", pair(&|s| format!("{:.1} s", s.duration))),
         ("every joint within 2°", pair(&|s| opt(s.t_within_2deg))),
         ("every joint within 1°", pair(&|s| opt(s.t_within_1deg))),
-        ("settled within 5° (stays)", pair(&|s| opt(s.t_settled_5deg))),
+        (
+            "settled within 5° (stays)",
+            pair(&|s| opt(s.t_settled_5deg)),
+        ),
         (
             "final error (°)",
-            pair(&|s| s.final_error_deg.iter().map(|e| format!("{e:.2}")).collect::<Vec<_>>().join(", ")),
+            pair(&|s| {
+                s.final_error_deg
+                    .iter()
+                    .map(|e| format!("{e:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }),
         ),
         (
             "τ at t = 0 (N·m)",
-            pair(&|s| s.tau_t0.iter().map(|e| format!("{e:.3}")).collect::<Vec<_>>().join(", ")),
+            pair(&|s| {
+                s.tau_t0
+                    .iter()
+                    .map(|e| format!("{e:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }),
         ),
         (
             "peak |τ| (N·m)",
-            pair(&|s| s.peak_abs_torque.iter().map(|e| format!("{e:.3}")).collect::<Vec<_>>().join(", ")),
+            pair(&|s| {
+                s.peak_abs_torque
+                    .iter()
+                    .map(|e| format!("{e:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }),
         ),
         (
             "energy: ΔE vs actuator work (J)",
@@ -285,7 +308,12 @@ pub fn report_markdown(runs: [&Summary; 2], dirs: [&str; 2]) -> String {
         ),
         (
             "contact violations (lift / CoP)",
-            pair(&|s| format!("{} / {}", s.contact.lift_violations, s.contact.cop_violations)),
+            pair(&|s| {
+                format!(
+                    "{} / {}",
+                    s.contact.lift_violations, s.contact.cop_violations
+                )
+            }),
         ),
         ("integrator steps", pair(&|s| s.steps.to_string())),
         ("wall time", pair(&|s| format!("{:.2} s", s.wall_time_s))),
@@ -332,13 +360,22 @@ pub fn report_markdown(runs: [&Summary; 2], dirs: [&str; 2]) -> String {
 /// # Errors
 /// Scenario, simulation and output errors.
 pub fn reproduce(scenarios: &Path, out: &Path) -> Result<[Summary; 2]> {
-    let files = [scenarios.join("paper.toml"), scenarios.join("paper-swapped.toml")];
+    let files = [
+        scenarios.join("paper.toml"),
+        scenarios.join("paper-swapped.toml"),
+    ];
     let pb = progress_bar(2000, "reproducing");
-    let progress = [std::sync::atomic::AtomicU64::new(0), std::sync::atomic::AtomicU64::new(0)];
+    let progress = [
+        std::sync::atomic::AtomicU64::new(0),
+        std::sync::atomic::AtomicU64::new(0),
+    ];
     let tick = |k: usize, f: f64| {
         progress[k].store((f * 1000.0) as u64, std::sync::atomic::Ordering::Relaxed);
         if let Some(pb) = &pb {
-            let total: u64 = progress.iter().map(|p| p.load(std::sync::atomic::Ordering::Relaxed)).sum();
+            let total: u64 = progress
+                .iter()
+                .map(|p| p.load(std::sync::atomic::Ordering::Relaxed))
+                .sum();
             pb.set_position(total);
         }
     };

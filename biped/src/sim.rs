@@ -16,7 +16,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{self, Controller, HlcPoint};
-use crate::dynamics::{constrained_dynamics, energy, external_generalized_force, ground_reaction, Data};
+use crate::dynamics::{
+    constrained_dynamics, energy, external_generalized_force, ground_reaction, Data,
+};
 use crate::error::{Error, Result};
 use crate::integrate::{external_load, project_state, Integrator, Method, State};
 use crate::kinematics::{self, support_area};
@@ -103,7 +105,9 @@ pub struct Prepared {
 
 impl std::fmt::Debug for Prepared {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Prepared").field("name", &self.name).finish_non_exhaustive()
+        f.debug_struct("Prepared")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
     }
 }
 
@@ -119,7 +123,10 @@ impl Prepared {
         let duration = opts.duration.unwrap_or(scenario.simulation.duration);
         let interval = opts.every.unwrap_or(scenario.simulation.output_interval);
         if !(duration > 0.0 && duration.is_finite()) {
-            return Err(invalid("simulation.duration", format!("must be > 0, got {duration}")));
+            return Err(invalid(
+                "simulation.duration",
+                format!("must be > 0, got {duration}"),
+            ));
         }
         if !(interval > 0.0 && interval.is_finite() && interval <= duration) {
             return Err(invalid(
@@ -129,7 +136,10 @@ impl Prepared {
         }
         if let Some(p) = scenario.controller.period {
             if !(p > 0.0 && p.is_finite()) {
-                return Err(invalid("controller.period", format!("must be > 0, got {p}")));
+                return Err(invalid(
+                    "controller.period",
+                    format!("must be > 0, got {p}"),
+                ));
             }
         }
         let mut state = scenario.initial.state();
@@ -161,7 +171,13 @@ impl Prepared {
             q_des,
             [area.y_min, area.y_max],
         )?;
-        let corr: f64 = state.q.iter().zip(&q0).map(|(a, b)| (a - b).to_degrees().powi(2)).sum::<f64>().sqrt();
+        let corr: f64 = state
+            .q
+            .iter()
+            .zip(&q0)
+            .map(|(a, b)| (a - b).to_degrees().powi(2))
+            .sum::<f64>()
+            .sqrt();
         Ok(Prepared {
             name: name.to_string(),
             projection: Projection {
@@ -268,14 +284,30 @@ impl Prepared {
         };
 
         if period.is_some() {
-            ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut held)?;
+            ctrl.evaluate(
+                point_y(model, &state.q, hlc_point),
+                &state.q,
+                &state.qd,
+                &mut held,
+            )?;
             next_control = period.unwrap_or(0.0);
         }
-        samples.push(record(t, &state, ctrl, &held, &mut data, [work, ext_work, abs_work])?);
+        samples.push(record(
+            t,
+            &state,
+            ctrl,
+            &held,
+            &mut data,
+            [work, ext_work, abs_work],
+        )?);
         let power = |t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ]| {
             let (f, m) = external_load(&disturbances, t);
             let abs: f64 = tau.iter().zip(qd).map(|(a, b)| (a * b).abs()).sum();
-            (dot(tau, qd), dot(&external_generalized_force(model, q, f, m), qd), abs)
+            (
+                dot(tau, qd),
+                dot(&external_generalized_force(model, q, f, m), qd),
+                abs,
+            )
         };
         for k in 1..=n_out {
             let t_out = (k as f64 * self.interval).min(self.duration);
@@ -297,25 +329,30 @@ impl Prepared {
                             let te = if i == n { target } else { t_seg + i as f64 * h };
                             let mut stage = 0usize;
                             let mut acc = (0.0, 0.0, 0.0);
-                            let mut torque = |tt: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
-                                if failure.is_some() {
-                                    *tau = [0.0; NQ];
-                                    return;
-                                }
-                                if period.is_some() {
-                                    *tau = held;
-                                } else if let Err(e) = ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau) {
-                                    failure = Some(e);
-                                    *tau = [0.0; NQ];
-                                    return;
-                                }
-                                let w = [1.0, 2.0, 2.0, 1.0][stage % 4] * h / 6.0;
-                                let (pa, pe, pabs) = power(tt, q, qd, tau);
-                                acc.0 += w * pa;
-                                acc.1 += w * pe;
-                                acc.2 += w * pabs;
-                                stage += 1;
-                            };
+                            // The integrator holds the disturbance load of the step's midpoint.
+                            let t_mid = t + 0.5 * h;
+                            let mut torque =
+                                |_t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
+                                    if failure.is_some() {
+                                        *tau = [0.0; NQ];
+                                        return;
+                                    }
+                                    if period.is_some() {
+                                        *tau = held;
+                                    } else if let Err(e) =
+                                        ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau)
+                                    {
+                                        failure = Some(e);
+                                        *tau = [0.0; NQ];
+                                        return;
+                                    }
+                                    let w = [1.0, 2.0, 2.0, 1.0][stage % 4] * h / 6.0;
+                                    let (pa, pe, pabs) = power(t_mid, q, qd, tau);
+                                    acc.0 += w * pa;
+                                    acc.1 += w * pe;
+                                    acc.2 += w * pabs;
+                                    stage += 1;
+                                };
                             integ.advance(model, &mut t, &mut state, te, &mut torque)?;
                             work += acc.0;
                             ext_work += acc.1;
@@ -326,24 +363,37 @@ impl Prepared {
                         }
                     }
                     None => {
-                        let mut torque = |_t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
-                            if failure.is_some() {
-                                *tau = [0.0; NQ];
-                            } else if period.is_some() {
-                                *tau = held;
-                            } else if let Err(e) = ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau) {
-                                failure = Some(e);
-                                *tau = [0.0; NQ];
-                            }
-                        };
+                        let mut torque =
+                            |_t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &mut [f64; NQ]| {
+                                if failure.is_some() {
+                                    *tau = [0.0; NQ];
+                                } else if period.is_some() {
+                                    *tau = held;
+                                } else if let Err(e) =
+                                    ctrl.evaluate(point_y(model, q, hlc_point), q, qd, tau)
+                                {
+                                    failure = Some(e);
+                                    *tau = [0.0; NQ];
+                                }
+                            };
                         integ.advance(model, &mut t, &mut state, target, &mut torque)?;
                         if failure.is_none() {
                             // Trapezoid between the segment's end points.
                             let mut tau0 = held;
                             let mut tau1 = held;
                             if period.is_none() {
-                                ctrl.evaluate(point_y(model, &st0.q, hlc_point), &st0.q, &st0.qd, &mut tau0)?;
-                                ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut tau1)?;
+                                ctrl.evaluate(
+                                    point_y(model, &st0.q, hlc_point),
+                                    &st0.q,
+                                    &st0.qd,
+                                    &mut tau0,
+                                )?;
+                                ctrl.evaluate(
+                                    point_y(model, &state.q, hlc_point),
+                                    &state.q,
+                                    &state.qd,
+                                    &mut tau1,
+                                )?;
                             }
                             let (a0, e0, b0) = power(t_seg, &st0.q, &st0.qd, &tau0);
                             let (a1, e1, b1) = power(t, &state.q, &state.qd, &tau1);
@@ -359,12 +409,24 @@ impl Prepared {
                 }
                 if let Some(p) = period {
                     if (t - next_control).abs() < 1e-12 {
-                        ctrl.evaluate(point_y(model, &state.q, hlc_point), &state.q, &state.qd, &mut held)?;
+                        ctrl.evaluate(
+                            point_y(model, &state.q, hlc_point),
+                            &state.q,
+                            &state.qd,
+                            &mut held,
+                        )?;
                         next_control += p;
                     }
                 }
             }
-            samples.push(record(t, &state, ctrl, &held, &mut data, [work, ext_work, abs_work])?);
+            samples.push(record(
+                t,
+                &state,
+                ctrl,
+                &held,
+                &mut data,
+                [work, ext_work, abs_work],
+            )?);
             if let Some(p) = opts.progress {
                 p(t / self.duration);
             }
@@ -384,7 +446,10 @@ impl Prepared {
                 steps: integ.stats.steps,
             },
         );
-        Ok(Run { trajectory, summary })
+        Ok(Run {
+            trajectory,
+            summary,
+        })
     }
 }
 
@@ -394,6 +459,9 @@ impl Prepared {
 /// Those of [`Scenario::load`], [`Prepared::new`] and [`Prepared::run`].
 pub fn run_file(path: &Path, opts: &RunOptions<'_>) -> Result<Run> {
     let scenario = Scenario::load(path)?;
-    let name = path.file_stem().map_or_else(|| "scenario".to_string(), |s| s.to_string_lossy().into_owned());
+    let name = path.file_stem().map_or_else(
+        || "scenario".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     Prepared::new(&scenario, &name, opts)?.run(opts)
 }

@@ -221,7 +221,10 @@ impl Summary {
             peak_abs_torque: peak,
             tau_t0: first.tau,
             saturated_at_t0,
-            joints_saturating: peak.iter().filter(|p| **p >= traj.tmax * (1.0 - SATURATION_TOL)).count(),
+            joints_saturating: peak
+                .iter()
+                .filter(|p| **p >= traj.tmax * (1.0 - SATURATION_TOL))
+                .count(),
             max_constraint_norm: max_c,
             energy_balance,
             contact,
@@ -328,7 +331,14 @@ mod tests {
                 Sample {
                     t,
                     q: [e, -e, e, 0.5 * e, 0.0, 0.0],
-                    tau: [if i == 0 { -1.24 } else { 0.3 }, if i == 0 { 1.22 } else { 0.1 }, 0.0, 0.0, 0.0, 0.0],
+                    tau: [
+                        if i == 0 { -1.24 } else { 0.3 },
+                        if i == 0 { 1.22 } else { 0.1 },
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
                     p_hip,
                     p_zero,
                     p_ankle: 1.0 - p_hip - p_zero,

@@ -39,7 +39,10 @@ pub fn label(name: &str) -> String {
         "tmax" => "Tmax (N·m)".into(),
         "mass" => "mass (kg)".into(),
         "lean" => "extra initial trunk lean (°, + toward +y)".into(),
-        "push" => format!("push on G toward −y for {:.1} s (N)", PUSH_WINDOW.1 - PUSH_WINDOW.0),
+        "push" => format!(
+            "push on G toward −y for {:.1} s (N)",
+            PUSH_WINDOW.1 - PUSH_WINDOW.0
+        ),
         "dt" => "RK4 step (s)".into(),
         other => other.to_string(),
     }
@@ -73,7 +76,10 @@ impl Axis {
             .ok_or_else(|| bad(spec, "expected NAME=START:STOP:STEP or NAME=V1,V2,..."))?;
         let name = name.trim().to_ascii_lowercase();
         if !PARAMS.contains(&name.as_str()) {
-            return Err(bad(spec, format!("unknown parameter `{name}` (known: {})", PARAMS.join(", "))));
+            return Err(bad(
+                spec,
+                format!("unknown parameter `{name}` (known: {})", PARAMS.join(", ")),
+            ));
         }
         let num = |s: &str| {
             s.trim()
@@ -88,7 +94,7 @@ impl Axis {
                 return Err(bad(spec, "a range is START:STOP:STEP"));
             }
             let (a, b, s) = (num(p[0])?, num(p[1])?, num(p[2])?);
-            if !(s > 0.0) || b < a {
+            if s <= 0.0 || b < a {
                 return Err(bad(spec, "a range needs STOP ≥ START and STEP > 0"));
             }
             let n = ((b - a) / s + 0.5).floor() as usize;
@@ -192,7 +198,9 @@ pub fn run_grid(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>) -> 
     }
     let mut loaded = Vec::new();
     for p in scenarios {
-        let name = p.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        let name = p
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
         loaded.push((name, Scenario::load(p)?));
     }
     let mut grid: Vec<Vec<f64>> = vec![vec![]];
@@ -250,8 +258,16 @@ pub fn run_grid(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>) -> 
                     point.t_settled_5deg = s.t_settled_5deg;
                     point.t_first_full_zero = s.t_first_full_zero;
                     point.peak_torque = s.peak_abs_torque.iter().copied().fold(0.0, f64::max);
-                    point.actuator_energy = run.trajectory.samples.last().map_or(0.0, |p| p.actuator_abs_work);
-                    point.final_max_error_deg = s.final_error_deg.iter().map(|e| e.abs()).fold(0.0, f64::max);
+                    point.actuator_energy = run
+                        .trajectory
+                        .samples
+                        .last()
+                        .map_or(0.0, |p| p.actuator_abs_work);
+                    point.final_max_error_deg = s
+                        .final_error_deg
+                        .iter()
+                        .map(|e| e.abs())
+                        .fold(0.0, f64::max);
                     point.min_free_normal_force = s.contact.min_free_normal_force;
                     point.lift_violations = s.contact.lift_violations;
                     point.cop_violations = s.contact.cop_violations;
@@ -309,7 +325,12 @@ pub fn to_csv(axes: &[Axis], points: &[Point]) -> String {
 ///
 /// # Errors
 /// As [`run_grid`], and output errors.
-pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &Path) -> Result<Vec<Point>> {
+pub fn sweep(
+    scenarios: &[PathBuf],
+    axes: &[Axis],
+    duration: Option<f64>,
+    out: &Path,
+) -> Result<Vec<Point>> {
     let points = run_grid(scenarios, axes, duration)?;
     std::fs::create_dir_all(out).map_err(|source| Error::Io {
         path: out.to_owned(),
@@ -320,10 +341,6 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
         path: csv.clone(),
         source,
     })?;
-    let plot_err = |e: plot::PlotError| Error::Plot {
-        figure: "sweep".into(),
-        message: e.to_string(),
-    };
     let mut names: Vec<String> = Vec::new();
     for p in &points {
         if !names.contains(&p.scenario) {
@@ -346,9 +363,17 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
                 .collect()
         };
         let figs = [
-            ("settle", "time to stay within 5° (s)", series(&|p| p.t_settled_5deg.unwrap_or(f64::NAN))),
+            (
+                "settle",
+                "time to stay within 5° (s)",
+                series(&|p| p.t_settled_5deg.unwrap_or(f64::NAN)),
+            ),
             ("peak_torque", "peak |τ| (N·m)", series(&|p| p.peak_torque)),
-            ("energy", "actuator energy ∫Σ|τ·q̇| dt (J)", series(&|p| p.actuator_energy)),
+            (
+                "energy",
+                "actuator energy ∫Σ|τ·q̇| dt (J)",
+                series(&|p| p.actuator_energy),
+            ),
         ];
         for (stem, label, s) in figs {
             let lp = LinePlot {
@@ -357,7 +382,7 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
                 y_label: label.to_string(),
                 series: s,
             };
-            plot::save(&lp, out, stem).map_err(plot_err)?;
+            plot::save(&lp, out, stem)?;
         }
     } else if axes.len() == 2 {
         for n in &names {
@@ -371,7 +396,9 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
                         .map(|&vx| {
                             points
                                 .iter()
-                                .find(|p| &p.scenario == n && p.values[0] == vx && p.values[1] == vy)
+                                .find(|p| {
+                                    &p.scenario == n && p.values[0] == vx && p.values[1] == vy
+                                })
                                 .filter(|p| p.recovered())
                                 .and_then(|p| p.t_settled_5deg)
                                 .unwrap_or(f64::NAN)
@@ -388,7 +415,7 @@ pub fn sweep(scenarios: &[PathBuf], axes: &[Axis], duration: Option<f64>, out: &
                 ys: axes[1].values.clone(),
                 z,
             };
-            plot::save(&mp, out, &format!("settle-{n}")).map_err(plot_err)?;
+            plot::save(&mp, out, &format!("settle-{n}"))?;
         }
     }
     Ok(points)
@@ -406,7 +433,15 @@ mod tests {
         let b = Axis::parse("MASS=0.8,1,1.2").expect("list");
         assert_eq!(b.name, "mass");
         assert_eq!(b.values, vec![0.8, 1.0, 1.2]);
-        for bad in ["mu", "speed=1:2:1", "mu=1:2", "mu=2:1:0.5", "mu=1:2:0", "mu=a,b", "mu=1:2:nan"] {
+        for bad in [
+            "mu",
+            "speed=1:2:1",
+            "mu=1:2",
+            "mu=2:1:0.5",
+            "mu=1:2:0",
+            "mu=a,b",
+            "mu=1:2:nan",
+        ] {
             assert!(Axis::parse(bad).is_err(), "{bad} must be rejected");
         }
     }

@@ -29,9 +29,16 @@ fn swapped_scenario_recovers_to_table_4_within_1_degree() {
         duration: Some(3.0),
         ..RunOptions::default()
     };
-    let run = Prepared::new(&swapped(), "swapped", &opts).expect("prepares").run(&opts).expect("runs");
+    let run = Prepared::new(&swapped(), "swapped", &opts)
+        .expect("prepares")
+        .run(&opts)
+        .expect("runs");
     let s = &run.summary;
-    let worst = s.final_error_deg.iter().map(|e| e.abs()).fold(0.0, f64::max);
+    let worst = s
+        .final_error_deg
+        .iter()
+        .map(|e| e.abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1.0, "final errors {:?} deg", s.final_error_deg);
     // The target table of biped-model.md, within 10 %.
     let near = |v: Option<f64>, target: f64| {
@@ -43,11 +50,23 @@ fn swapped_scenario_recovers_to_table_4_within_1_degree() {
     near(s.t_hip_share_zero, 0.30);
     near(s.t_first_full_zero, 1.12);
     near(s.t_within_5deg, 1.83);
-    assert!(s.saturated_at_t0.iter().all(|b| *b), "all six at ±Tmax at t = 0: {:?}", s.tau_t0);
-    assert!(s.max_constraint_norm < 1e-12, "max |c| = {:e}", s.max_constraint_norm);
+    assert!(
+        s.saturated_at_t0.iter().all(|b| *b),
+        "all six at ±Tmax at t = 0: {:?}",
+        s.tau_t0
+    );
+    assert!(
+        s.max_constraint_norm < 1e-12,
+        "max |c| = {:e}",
+        s.max_constraint_norm
+    );
     assert_eq!(s.contact.lift_violations + s.contact.cop_violations, 0);
     // Energy bookkeeping closes: what changed is what the actuators did.
-    assert!(s.energy_balance.relative_residual < 1e-3, "{:?}", s.energy_balance);
+    assert!(
+        s.energy_balance.relative_residual < 1e-3,
+        "{:?}",
+        s.energy_balance
+    );
     // Torques never exceed the actuator limit.
     assert!(s.peak_abs_torque.iter().all(|t| *t <= 1.24 + 1e-9));
 }
@@ -58,12 +77,24 @@ fn zero_order_hold_matches_continuous_control_at_a_fine_period() {
         duration: Some(0.5),
         ..RunOptions::default()
     };
-    let cont = Prepared::new(&swapped(), "c", &opts).expect("prepares").run(&opts).expect("runs");
+    let cont = Prepared::new(&swapped(), "c", &opts)
+        .expect("prepares")
+        .run(&opts)
+        .expect("runs");
     let mut held = swapped();
     held.controller.period = Some(5e-4);
-    let zoh = Prepared::new(&held, "z", &opts).expect("prepares").run(&opts).expect("runs");
-    let (a, b) = (cont.summary.t_hip_share_zero.expect("a"), zoh.summary.t_hip_share_zero.expect("b"));
-    assert!((a - b).abs() <= 0.01, "hip share zero at {a} (continuous) vs {b} (hold)");
+    let zoh = Prepared::new(&held, "z", &opts)
+        .expect("prepares")
+        .run(&opts)
+        .expect("runs");
+    let (a, b) = (
+        cont.summary.t_hip_share_zero.expect("a"),
+        zoh.summary.t_hip_share_zero.expect("b"),
+    );
+    assert!(
+        (a - b).abs() <= 0.01,
+        "hip share zero at {a} (continuous) vs {b} (hold)"
+    );
     // The held torque is piecewise constant: consecutive 1 ms samples straddle one update.
     assert!(zoh.trajectory.samples.len() == cont.trajectory.samples.len());
 }
@@ -71,9 +102,13 @@ fn zero_order_hold_matches_continuous_control_at_a_fine_period() {
 #[test]
 fn simulate_writes_every_file_completely() {
     let out = scratch("simulate");
-    let mut sc = std::fs::read_to_string(root().join("scenarios/paper-swapped.toml")).expect("read");
+    let mut sc =
+        std::fs::read_to_string(root().join("scenarios/paper-swapped.toml")).expect("read");
     sc = sc.replace("duration = 5.0", "duration = 0.3");
-    sc = sc.replace("../controllers/", &format!("{}/controllers/", root().display()));
+    sc = sc.replace(
+        "../controllers/",
+        &format!("{}/controllers/", root().display()),
+    );
     let file = out.with_extension("toml");
     std::fs::write(&file, sc).expect("write scenario");
     let summary = report::simulate(&file, &out, Some(2e-3)).expect("simulates");
@@ -82,7 +117,8 @@ fn simulate_writes_every_file_completely() {
     assert_eq!(lines.next(), Some(biped::trajectory::CSV_HEADER));
     assert_eq!(lines.count(), 151, "0.3 s at 2 ms plus t = 0");
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("json")).expect("parses");
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("json"))
+            .expect("parses");
     for key in [
         "shares_t0",
         "t_hip_share_zero",
@@ -120,11 +156,16 @@ fn simulate_writes_every_file_completely() {
 /// `biped simulate` gives; checks that the output directory was not created.
 fn simulate_error(name: &str, edit: impl Fn(String) -> String) -> String {
     let base = std::fs::read_to_string(root().join("scenarios/paper-swapped.toml")).expect("read");
-    let base = base.replace("../controllers/", &format!("{}/controllers/", root().display()));
+    let base = base.replace(
+        "../controllers/",
+        &format!("{}/controllers/", root().display()),
+    );
     let file = scratch(name).with_extension("toml");
     std::fs::write(&file, edit(base)).expect("write");
     let out = scratch(&format!("{name}-out"));
-    let err = report::simulate(&file, &out, None).expect_err("must fail").to_string();
+    let err = report::simulate(&file, &out, None)
+        .expect_err("must fail")
+        .to_string();
     assert!(!out.exists(), "{name}: nothing may be written on error");
     let _ = std::fs::remove_file(&file);
     err
@@ -134,9 +175,13 @@ fn simulate_error(name: &str, edit: impl Fn(String) -> String) -> String {
 fn bad_scenarios_give_clear_errors_and_write_nothing() {
     let e = simulate_error("unknown", |s| s.replace("mu = 2.0", "mu = 2.0\nmuu = 3.0"));
     assert!(e.contains("muu"), "{e}");
-    let e = simulate_error("type", |s| s.replace("duration = 5.0", "duration = \"long\""));
+    let e = simulate_error("type", |s| {
+        s.replace("duration = 5.0", "duration = \"long\"")
+    });
     assert!(e.contains("duration") && e.contains("line"), "{e}");
-    let e = simulate_error("missing", |s| s.replace("llc-swapped.fcl", "no-such-llc.fcl"));
+    let e = simulate_error("missing", |s| {
+        s.replace("llc-swapped.fcl", "no-such-llc.fcl")
+    });
     assert!(e.contains("no-such-llc.fcl"), "{e}");
     let e = simulate_error("iface", |s| s.replace("llc-swapped.fcl", "hlc.fcl"));
     assert!(e.contains("position_error"), "{e}");
@@ -148,10 +193,15 @@ fn bad_scenarios_give_clear_errors_and_write_nothing() {
             "[-66.799, 110.979, -134.18, 65.672, -54.14, 78.468]",
         )
     });
-    assert!(e.contains("initial.q_deg") && e.contains("support area"), "{e}");
+    assert!(
+        e.contains("initial.q_deg") && e.contains("support area"),
+        "{e}"
+    );
     let e = simulate_error("mu", |s| s.replace("mu = 2.0", "mu = -1.0"));
     assert!(e.contains("mu"), "{e}");
-    let e = simulate_error("every", |s| s.replace("output_interval = 0.001", "output_interval = 0.0"));
+    let e = simulate_error("every", |s| {
+        s.replace("output_interval = 0.001", "output_interval = 0.0")
+    });
     assert!(e.contains("simulation.output_interval"), "{e}");
 }
 
@@ -159,7 +209,13 @@ fn bad_scenarios_give_clear_errors_and_write_nothing() {
 fn a_small_sweep_writes_csv_and_plots() {
     let out = scratch("sweep");
     let axes = [Axis::parse("mu=1,2").expect("axis")];
-    let pts = sweep::sweep(&[root().join("scenarios/paper-swapped.toml")], &axes, Some(0.4), &out).expect("sweeps");
+    let pts = sweep::sweep(
+        &[root().join("scenarios/paper-swapped.toml")],
+        &axes,
+        Some(0.4),
+        &out,
+    )
+    .expect("sweeps");
     assert_eq!(pts.len(), 2);
     assert!(pts.iter().all(|p| p.failure.is_none()), "{pts:?}");
     let csv = std::fs::read_to_string(out.join("sweep.csv")).expect("csv");
