@@ -171,12 +171,12 @@ fn range(r: Option<(f64, f64)>) -> Option<String> {
 /// Writes a single engine definition as one FUNCTION_BLOCK.
 pub fn write(def: &EngineDef) -> String {
     let mut s = String::new();
-    let name = if def.name.is_empty() {
-        "engine"
+    if def.name.is_empty() {
+        // jFuzzyLogic allows an unnamed block; keep it unnamed so the text reads back equal
+        s.push_str("FUNCTION_BLOCK\n\n");
     } else {
-        &def.name
-    };
-    let _ = writeln!(s, "FUNCTION_BLOCK {name}\n");
+        let _ = writeln!(s, "FUNCTION_BLOCK {}\n", def.name);
+    }
     if !def.inputs.is_empty() {
         s.push_str("VAR_INPUT\n");
         for v in &def.inputs {

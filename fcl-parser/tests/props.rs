@@ -351,3 +351,14 @@ fn most_random_engines_are_valid() {
     assert!(ok >= 50, "only {ok} of 100 random engines are valid");
     assert!(rules >= 50, "only {rules} rules in the valid engines");
 }
+
+#[test]
+fn unnamed_blocks_stay_unnamed() {
+    let src = "FUNCTION_BLOCK\nVAR_INPUT x : REAL; END_VAR\nEND_FUNCTION_BLOCK\n";
+    let def = fcl_parser::parse(src).expect("parses");
+    assert_eq!(def.name, "");
+    assert_eq!(
+        fcl_parser::parse(&fcl_parser::write(&def)).expect("reads back"),
+        def
+    );
+}
