@@ -95,8 +95,10 @@ impl Scratch {
         grow(&mut self.ga, n_src);
         grow(&mut self.gb, n_src);
         grow(&mut self.pieces, pieces);
-        grow(&mut self.slot_min, n_terms);
-        grow(&mut self.slot_prod, n_terms);
+        if self.slot_min.len() < n_terms {
+            self.slot_min.resize(n_terms, 0.0);
+            self.slot_prod.resize(n_terms, 0.0);
+        }
         grow(&mut self.samples, resolution);
         grow(&mut self.spikes, spikes);
     }
@@ -153,11 +155,20 @@ pub(crate) fn defuzzify(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) -> Op
     match o.plan {
         Plan::Weighted => weighted(o, acts, s),
         Plan::Exact => {
+            let centroid = o.defuzzifier == Defuzzifier::Centroid;
+            let mut pieces = std::mem::take(&mut s.pieces);
+            let mut sink = Sink::new(&mut pieces, !centroid);
             match o.cells {
-                Some(cells) => cell_pieces(o, cells, acts, s),
-                None => build_pieces(o, acts, s),
+                Some(cells) => cell_pieces(o, cells, acts, s, &mut sink),
+                None => build_pieces(o, acts, s, &mut sink),
             }
-            from_pieces(o.defuzzifier, &s.pieces).map(|v| v.clamp(o.lo, o.hi))
+            let v = if centroid {
+                sink.centroid()
+            } else {
+                from_pieces(o.defuzzifier, sink.pieces)
+            };
+            s.pieces = pieces;
+            v.map(|v| v.clamp(o.lo, o.hi))
         }
         Plan::Numeric => numeric(o, acts, s),
     }
@@ -234,10 +245,8 @@ fn gather(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
     s.srcs.clear();
     let n = o.terms.len();
     let aggregate_min = o.accumulation == SNorm::Max;
-    s.slot_min.clear();
-    s.slot_min.resize(n, 0.0);
-    s.slot_prod.clear();
-    s.slot_prod.resize(n, 0.0);
+    s.slot_min[..n].fill(0.0);
+    s.slot_prod[..n].fill(0.0);
     for a in acts {
         let t = a.term as usize;
         let clip = a.act == TNorm::Min;
@@ -287,17 +296,49 @@ fn gather(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
     }
 }
 
-#[inline]
-fn push_piece(pieces: &mut Vec<Piece>, x0: f64, y0: f64, x1: f64, y1: f64) {
-    if x1 > x0 && (y0 > 0.0 || y1 > 0.0) {
-        pieces.push(Piece { x0, y0, x1, y1 });
+/// Receives the pieces of an accumulated set: integrates area and moment on the fly
+/// (all COG needs) and stores the pieces only for the other defuzzifiers.
+pub(crate) struct Sink<'a> {
+    pieces: &'a mut Vec<Piece>,
+    store: bool,
+    /// Twice the area.
+    area2: f64,
+    /// Six times the first moment.
+    moment6: f64,
+}
+
+impl<'a> Sink<'a> {
+    fn new(pieces: &'a mut Vec<Piece>, store: bool) -> Sink<'a> {
+        pieces.clear();
+        Sink {
+            pieces,
+            store,
+            area2: 0.0,
+            moment6: 0.0,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) {
+        if x1 > x0 && (y0 > 0.0 || y1 > 0.0) {
+            let w = x1 - x0;
+            self.area2 += w * (y0 + y1);
+            self.moment6 += w * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1));
+            if self.store {
+                self.pieces.push(Piece { x0, y0, x1, y1 });
+            }
+        }
+    }
+
+    /// The centroid, if the area is positive.
+    fn centroid(&self) -> Option<f64> {
+        (self.area2 > 0.0).then(|| self.moment6 / (3.0 * self.area2))
     }
 }
 
 /// Builds the linear pieces of the accumulated set over `[lo, hi]` into `s.pieces`.
-fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
+fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch, sink: &mut Sink<'_>) {
     gather(o, acts, s);
-    s.pieces.clear();
     let (lo, hi) = (o.lo, o.hi);
     s.xs.clear();
     s.xs.push(lo);
@@ -349,7 +390,7 @@ fn build_pieces(o: &OutputView<'_>, acts: &[Act], s: &mut Scratch) {
             &mut s.splits,
             &mut s.ga,
             &mut s.gb,
-            &mut s.pieces,
+            sink,
         );
     }
 }
@@ -384,8 +425,12 @@ fn emit_cell(
     splits: &mut Vec<f64>,
     ga: &mut Vec<f64>,
     gb: &mut Vec<f64>,
-    pieces: &mut Vec<Piece>,
+    sink: &mut Sink<'_>,
 ) {
+    if srcs.len() <= SMALL {
+        emit_small(xl, xr, srcs, mode, sink);
+        return;
+    }
     // Split where a clipped line crosses its degree.
     splits.clear();
     for src in srcs {
@@ -409,36 +454,118 @@ fn emit_cell(
         ga.clear();
         gb.clear();
         for src in srcs {
-            let la = src.l + (src.r - src.l) * ta;
-            let lb = src.l + (src.r - src.l) * tb;
-            let (va, vb) = if src.clip {
-                (la.min(src.d), lb.min(src.d))
-            } else {
-                (la * src.d, lb * src.d)
-            };
+            let (va, vb) = src.at(ta, tb);
             ga.push(va);
             gb.push(vb);
         }
-        match mode {
-            Mode::Max if ga.len() == 1 => push_piece(pieces, a, ga[0], b, gb[0]),
-            Mode::Max => envelope(ga, gb, a, b, pieces),
-            Mode::Sum => {
-                let ya: f64 = ga.iter().sum();
-                let yb: f64 = gb.iter().sum();
-                push_piece(pieces, a, ya, b, yb);
+        combine(mode, ga, gb, a, b, sink);
+    }
+}
+
+/// Cells with at most this many sources are handled on the stack.
+const SMALL: usize = 4;
+
+/// [`emit_cell`] for few sources: stack arrays, insertion-sorted splits.
+#[inline]
+fn emit_small(xl: f64, xr: f64, srcs: &[Src], mode: Mode, sink: &mut Sink<'_>) {
+    // Crossing points, then the cell's right end as a sentinel.
+    let mut splits = [0.0f64; SMALL + 1];
+    let mut n_split = 0;
+    for src in srcs {
+        if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
+            let x = xl + (src.d - src.l) / (src.r - src.l) * (xr - xl);
+            let mut j = n_split;
+            while j > 0 && splits[j - 1] > x {
+                splits[j] = splits[j - 1];
+                j -= 1;
             }
-            Mode::BoundedSum => {
-                let ya: f64 = ga.iter().sum();
-                let yb: f64 = gb.iter().sum();
-                if (ya - 1.0) * (yb - 1.0) < 0.0 {
-                    let t = (1.0 - ya) / (yb - ya);
-                    let xm = a + t * (b - a);
-                    push_piece(pieces, a, ya.min(1.0), xm, 1.0);
-                    push_piece(pieces, xm, 1.0, b, yb.min(1.0));
+            splits[j] = x;
+            n_split += 1;
+        }
+    }
+    let inv = 1.0 / (xr - xl);
+    let mut a = xl;
+    let mut ga = [0.0f64; SMALL];
+    let mut gb = [0.0f64; SMALL];
+    let n = srcs.len();
+    splits[n_split] = xr;
+    for &b in &splits[..=n_split] {
+        if b <= a {
+            continue;
+        }
+        let (ta, tb) = ((a - xl) * inv, (b - xl) * inv);
+        for (i, src) in srcs.iter().enumerate() {
+            (ga[i], gb[i]) = src.at(ta, tb);
+        }
+        match (mode, n) {
+            (Mode::Max, 1) => sink.push(a, ga[0], b, gb[0]),
+            (Mode::Max, 2) => {
+                let (d0, d1) = (ga[0] - ga[1], gb[0] - gb[1]);
+                if d0 >= 0.0 && d1 >= 0.0 {
+                    sink.push(a, ga[0], b, gb[0]);
+                } else if d0 <= 0.0 && d1 <= 0.0 {
+                    sink.push(a, ga[1], b, gb[1]);
                 } else {
-                    push_piece(pieces, a, ya.min(1.0), b, yb.min(1.0));
+                    // The lines cross inside: the higher one at `a` first.
+                    let t = d0 / (d0 - d1);
+                    let xm = a + t * (b - a);
+                    let ym = ga[0] + (gb[0] - ga[0]) * t;
+                    let (first, second) = if d0 > 0.0 { (0, 1) } else { (1, 0) };
+                    sink.push(a, ga[first], xm, ym);
+                    sink.push(xm, ym, b, gb[second]);
                 }
             }
+            _ => combine(mode, &ga[..n], &gb[..n], a, b, sink),
+        }
+        a = b;
+    }
+}
+
+/// Accumulates lines given by their values at `a` and `b`.
+#[inline]
+fn combine(mode: Mode, ga: &[f64], gb: &[f64], a: f64, b: f64, sink: &mut Sink<'_>) {
+    match mode {
+        Mode::Max if ga.len() == 1 => sink.push(a, ga[0], b, gb[0]),
+        Mode::Max => envelope(ga, gb, a, b, sink),
+        Mode::Sum => {
+            let ya: f64 = ga.iter().sum();
+            let yb: f64 = gb.iter().sum();
+            sink.push(a, ya, b, yb);
+        }
+        Mode::BoundedSum => {
+            let ya: f64 = ga.iter().sum();
+            let yb: f64 = gb.iter().sum();
+            if (ya - 1.0) * (yb - 1.0) < 0.0 {
+                let t = (1.0 - ya) / (yb - ya);
+                let xm = a + t * (b - a);
+                sink.push(a, ya.min(1.0), xm, 1.0);
+                sink.push(xm, 1.0, b, yb.min(1.0));
+            } else {
+                sink.push(a, ya.min(1.0), b, yb.min(1.0));
+            }
+        }
+    }
+}
+
+impl Src {
+    const ZERO: Src = Src {
+        term: 0,
+        clip: false,
+        d: 0.0,
+        cursor: 0,
+        l: 0.0,
+        r: 0.0,
+    };
+
+    /// Activated values at parameters `ta`, `tb` of the cell.
+    #[inline]
+    fn at(&self, ta: f64, tb: f64) -> (f64, f64) {
+        let la = self.l + (self.r - self.l) * ta;
+        let lb = self.l + (self.r - self.l) * tb;
+        if self.clip {
+            (la.min(self.d), lb.min(self.d))
+        } else {
+            (la * self.d, lb * self.d)
         }
     }
 }
@@ -545,55 +672,78 @@ impl Cells {
 
 /// The fast exact path: precomputed cells, degrees aggregated per term (MAX accumulation,
 /// or a sum type with PROD activations only).
-fn cell_pieces(o: &OutputView<'_>, cells: &Cells, acts: &[Act], s: &mut Scratch) {
+fn cell_pieces(
+    o: &OutputView<'_>,
+    cells: &Cells,
+    acts: &[Act],
+    s: &mut Scratch,
+    sink: &mut Sink<'_>,
+) {
     let n = o.terms.len();
-    s.slot_min.clear();
-    s.slot_min.resize(n, 0.0);
-    s.slot_prod.clear();
-    s.slot_prod.resize(n, 0.0);
+    // Sized at creation to the largest output; only the first n are used.
+    let slot_min = &mut s.slot_min[..n];
+    let slot_prod = &mut s.slot_prod[..n];
+    slot_min.fill(0.0);
+    slot_prod.fill(0.0);
     let max_acc = o.accumulation == SNorm::Max;
     for a in acts {
         let t = a.term as usize;
         if a.act == TNorm::Min && a.degree < o.terms[t].height {
-            let m = &mut s.slot_min[t];
+            let m = &mut slot_min[t];
             *m = m.max(a.degree);
         } else {
             // PROD, or a clip at or above the height, which changes nothing.
             let d = if a.act == TNorm::Min { 1.0 } else { a.degree };
-            let p = &mut s.slot_prod[t];
+            let p = &mut slot_prod[t];
             *p = if max_acc { p.max(d) } else { *p + d };
         }
     }
     let mode = Mode::of(o.accumulation);
-    s.pieces.clear();
+    let mut buf = [Src::ZERO; SMALL];
     for c in cells.cells.iter() {
-        s.srcs.clear();
-        for line in &cells.lines[c.start as usize..c.end as usize] {
+        let lines = &cells.lines[c.start as usize..c.end as usize];
+        let mut n = 0;
+        for line in lines {
             let t = line.term as usize;
             let (dm, dp) = (s.slot_min[t], s.slot_prod[t]);
-            if dm > 0.0 {
-                s.srcs.push(Src {
-                    term: t,
-                    clip: true,
-                    d: dm,
-                    cursor: 0,
-                    l: line.l,
-                    r: line.r,
-                });
-            }
-            if dp > 0.0 {
-                s.srcs.push(Src {
-                    term: t,
-                    clip: false,
-                    d: dp,
-                    cursor: 0,
-                    l: line.l,
-                    r: line.r,
-                });
+            for (clip, d) in [(true, dm), (false, dp)] {
+                if d > 0.0 {
+                    if n < SMALL {
+                        buf[n] = Src {
+                            term: t,
+                            clip,
+                            d,
+                            cursor: 0,
+                            l: line.l,
+                            r: line.r,
+                        };
+                    }
+                    n += 1;
+                }
             }
         }
-        if s.srcs.is_empty() {
+        if n == 0 {
             continue;
+        }
+        if n <= SMALL {
+            emit_small(c.a, c.b, &buf[..n], mode, sink);
+            continue;
+        }
+        s.srcs.clear();
+        for line in lines {
+            let t = line.term as usize;
+            for (clip, d) in [(true, s.slot_min[t]), (false, s.slot_prod[t])] {
+                if d > 0.0 {
+                    s.srcs.push(Src {
+                        term: t,
+                        clip,
+                        d,
+                        cursor: 0,
+                        l: line.l,
+                        r: line.r,
+                    });
+                }
+            }
         }
         emit_cell(
             c.a,
@@ -603,13 +753,13 @@ fn cell_pieces(o: &OutputView<'_>, cells: &Cells, acts: &[Act], s: &mut Scratch)
             &mut s.splits,
             &mut s.ga,
             &mut s.gb,
-            &mut s.pieces,
+            sink,
         );
     }
 }
 
 /// Upper envelope of lines given by their values at `a` and `b`.
-fn envelope(ga: &[f64], gb: &[f64], a: f64, b: f64, pieces: &mut Vec<Piece>) {
+fn envelope(ga: &[f64], gb: &[f64], a: f64, b: f64, sink: &mut Sink<'_>) {
     let n = ga.len();
     // Start with the highest line at `a`, ties to the steeper one.
     let mut cur = 0;
@@ -643,7 +793,7 @@ fn envelope(ga: &[f64], gb: &[f64], a: f64, b: f64, pieces: &mut Vec<Piece>) {
         }
         let y0 = ga[cur] + sc * t0;
         let y1 = ga[cur] + sc * best;
-        push_piece(pieces, a + t0 * w, y0, a + best * w, y1);
+        sink.push(a + t0 * w, y0, a + best * w, y1);
         if next == usize::MAX || best >= 1.0 {
             break;
         }
@@ -840,7 +990,13 @@ mod tests {
     fn envelope_switches_at_crossing() {
         let mut out = Vec::new();
         // y = t and y = 1 - t on [0, 2]: crossing at x = 1
-        envelope(&[0.0, 1.0], &[1.0, 0.0], 0.0, 2.0, &mut out);
+        envelope(
+            &[0.0, 1.0],
+            &[1.0, 0.0],
+            0.0,
+            2.0,
+            &mut Sink::new(&mut out, true),
+        );
         assert_eq!(out.len(), 2);
         assert!((out[0].x1 - 1.0).abs() < 1e-15);
         assert!((out[0].y1 - 0.5).abs() < 1e-15);

@@ -163,6 +163,140 @@ pub(crate) struct CBlock {
     pub groups: Box<[Group]>,
     /// Rules not covered by a group.
     pub ungrouped: Box<[usize]>,
+    /// The fast form, when every rule is a conjunction of plain literals with constant
+    /// weights.
+    pub flat: Option<Flat>,
+}
+
+/// A rule block of plain conjunctions, grouped two levels deep by the first two literals
+/// so that a zero degree skips a whole group with one comparison (0 absorbs every T-norm).
+#[derive(Debug, Clone)]
+pub(crate) struct Flat {
+    pub groups: Box<[FlatGroup]>,
+    pub subs: Box<[FlatSub]>,
+    pub rules: Box<[FlatRule]>,
+    /// Literals after the first two, as input-term indices.
+    pub lits: Box<[u32]>,
+    pub concls: Box<[FlatConcl]>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct FlatGroup {
+    pub term: u32,
+    pub subs: (u32, u32),
+}
+
+/// Rules sharing their second literal; `term == NO_TERM` for one-literal rules.
+#[derive(Debug, Clone)]
+pub(crate) struct FlatSub {
+    pub term: u32,
+    pub rules: (u32, u32),
+}
+
+/// Marks a one-literal rule in [`FlatSub`].
+pub(crate) const NO_TERM: u32 = u32::MAX;
+
+#[derive(Debug, Clone)]
+pub(crate) struct FlatRule {
+    /// Index of the rule in its block.
+    pub rule: u32,
+    pub lits: (u32, u32),
+    pub weight: f64,
+    pub concls: (u32, u32),
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct FlatConcl {
+    pub output: u32,
+    pub term: u32,
+    pub weight: f64,
+    /// Index of the subconclusion in its rule.
+    pub index: u32,
+}
+
+fn flatten(rules: &[CRule]) -> Option<Flat> {
+    let plain = |l: &Lit| !l.negated && l.hedges.is_empty();
+    let mut keyed = Vec::with_capacity(rules.len());
+    for (i, r) in rules.iter().enumerate() {
+        let Antecedent::Conj(lits) = &r.antecedent else {
+            return None;
+        };
+        let Weight::Const(w) = r.weight else {
+            return None;
+        };
+        if !lits.iter().all(plain) {
+            return None;
+        }
+        let mut cw = Vec::with_capacity(r.conclusions.len());
+        for c in r.conclusions.iter() {
+            let Weight::Const(x) = c.weight else {
+                return None;
+            };
+            if !c.hedges.is_empty() {
+                // Hedged conclusions are rare; keep the general path for them.
+                return None;
+            }
+            cw.push(x);
+        }
+        let first = lits[0].term as u32;
+        let second = lits.get(1).map_or(NO_TERM, |l| l.term as u32);
+        keyed.push((first, second, i, w, cw));
+    }
+    // Stable sort keeps rule order within a group.
+    keyed.sort_by_key(|k| (k.0, k.1));
+    let mut flat = Flat {
+        groups: Box::new([]),
+        subs: Box::new([]),
+        rules: Box::new([]),
+        lits: Box::new([]),
+        concls: Box::new([]),
+    };
+    let (mut groups, mut subs, mut frules, mut flits, mut fconcls) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (first, second, i, w, cw) in keyed {
+        if groups.last().is_none_or(|g: &FlatGroup| g.term != first) {
+            groups.push(FlatGroup {
+                term: first,
+                subs: (subs.len() as u32, subs.len() as u32),
+            });
+        }
+        let g = groups.last_mut()?;
+        if g.subs.1 == g.subs.0 || subs.last().is_none_or(|s: &FlatSub| s.term != second) {
+            subs.push(FlatSub {
+                term: second,
+                rules: (frules.len() as u32, frules.len() as u32),
+            });
+            g.subs.1 = subs.len() as u32;
+        }
+        let r = &rules[i];
+        let Antecedent::Conj(lits) = &r.antecedent else {
+            return None;
+        };
+        let l0 = flits.len() as u32;
+        flits.extend(lits.iter().skip(2).map(|l| l.term as u32));
+        let c0 = fconcls.len() as u32;
+        for (ci, (c, x)) in r.conclusions.iter().zip(cw).enumerate() {
+            fconcls.push(FlatConcl {
+                output: c.output as u32,
+                term: c.term as u32,
+                weight: x,
+                index: ci as u32,
+            });
+        }
+        frules.push(FlatRule {
+            rule: i as u32,
+            lits: (l0, flits.len() as u32),
+            weight: w,
+            concls: (c0, fconcls.len() as u32),
+        });
+        subs.last_mut()?.rules.1 = frules.len() as u32;
+    }
+    flat.groups = groups.into_boxed_slice();
+    flat.subs = subs.into_boxed_slice();
+    flat.rules = frules.into_boxed_slice();
+    flat.lits = flits.into_boxed_slice();
+    flat.concls = fconcls.into_boxed_slice();
+    Some(flat)
 }
 
 #[derive(Debug, Clone)]
@@ -622,6 +756,7 @@ impl Compiler {
                 });
             }
             let (groups, ungrouped) = group_rules(&rules);
+            let flat = flatten(&rules);
             blocks.push(CBlock {
                 and: b.and,
                 or: b.or,
@@ -631,6 +766,7 @@ impl Compiler {
                 rules: rules.into_boxed_slice(),
                 groups,
                 ungrouped,
+                flat,
             });
             offset += b.rules.len();
         }

@@ -1,7 +1,9 @@
 //! Evaluation: [`Evaluator`] holds the scratch memory and NC state for one engine.
 
 use crate::defuzzify::{defuzzify, Act, OutputView, Scratch};
-use crate::engine::{Antecedent, CExpr, CRule, Engine, InputId, Lit, OutputId, TermId, Weight};
+use crate::engine::{
+    Antecedent, CExpr, CRule, Engine, Flat, InputId, Lit, OutputId, TermId, Weight, NO_TERM,
+};
 use crate::error::Error;
 use crate::hedge::Hedge;
 use crate::norm::{SNorm, TNorm};
@@ -378,6 +380,32 @@ impl Evaluator {
             if !b.enabled {
                 continue;
             }
+            if let Some(f) = &b.flat {
+                if b.and == TNorm::Min {
+                    run_flat::<true>(
+                        f,
+                        b.and,
+                        b.act,
+                        bi,
+                        b.offset,
+                        ctx.deg,
+                        &mut self.rule_deg,
+                        &mut self.acts,
+                    );
+                } else {
+                    run_flat::<false>(
+                        f,
+                        b.and,
+                        b.act,
+                        bi,
+                        b.offset,
+                        ctx.deg,
+                        &mut self.rule_deg,
+                        &mut self.acts,
+                    );
+                }
+                continue;
+            }
             let mut fire = |ri: usize, rule: &CRule| {
                 let mut d = match &rule.antecedent {
                     Antecedent::Conj(lits) => conj(b.and, lits, ctx.deg),
@@ -475,6 +503,65 @@ impl Evaluator {
                 Some((lo, hi)) if !v.is_nan() => v.clamp(lo, hi),
                 _ => v,
             };
+        }
+    }
+}
+
+/// Fires a flat block (see `engine::Flat`); `MIN` specialises the common T-norm.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn run_flat<const MIN: bool>(
+    f: &Flat,
+    and: TNorm,
+    act: TNorm,
+    block: usize,
+    offset: usize,
+    deg: &[f64],
+    rule_deg: &mut [f64],
+    acts: &mut [Vec<Act>],
+) {
+    let t = |a: f64, b: f64| if MIN { a.min(b) } else { and.apply(a, b) };
+    for g in f.groups.iter() {
+        let d0 = deg[g.term as usize];
+        if d0 == 0.0 {
+            continue;
+        }
+        for s in &f.subs[g.subs.0 as usize..g.subs.1 as usize] {
+            let d1 = if s.term == NO_TERM {
+                d0
+            } else {
+                let x = deg[s.term as usize];
+                if x == 0.0 {
+                    continue;
+                }
+                t(d0, x)
+            };
+            for r in &f.rules[s.rules.0 as usize..s.rules.1 as usize] {
+                let mut d = d1;
+                for &l in &f.lits[r.lits.0 as usize..r.lits.1 as usize] {
+                    if d == 0.0 {
+                        break;
+                    }
+                    d = t(d, deg[l as usize]);
+                }
+                d *= r.weight;
+                rule_deg[offset + r.rule as usize] = d;
+                if d > 0.0 {
+                    for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
+                        let w = d * c.weight;
+                        if w > 0.0 {
+                            acts[c.output as usize].push(Act {
+                                term: c.term,
+                                act,
+                                degree: w,
+                                block: block as u32,
+                                rule: r.rule,
+                                concl: c.index,
+                            });
+                        }
+                    }
+                }
+            }
         }
     }
 }

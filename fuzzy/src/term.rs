@@ -454,7 +454,7 @@ impl Mf {
     }
 
     /// The degree of membership of `x`, height included; in `[0, height]`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
         if !self.valid {
             return 0.0;

@@ -437,3 +437,40 @@ proptest! {
         }
     }
 }
+
+/// Wraps every antecedent in NOT NOT, which forces the general expression-tree path
+/// instead of the grouped flat conjunctions; both must agree.
+fn double_negated(mut d: EngineDef) -> EngineDef {
+    for b in &mut d.rule_blocks {
+        for r in &mut b.rules {
+            r.antecedent = r.antecedent.clone().not().not();
+        }
+    }
+    d
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn flat_and_tree_rule_paths_agree(x in -1.2..1.2f64, y in -1.2..1.2f64, z in -1.2..1.2f64,
+                                      t in prop::sample::select(TNorm::ALL.to_vec())) {
+        for def in [pd(), grid3()] {
+            let mut def = def;
+            def.rule_blocks[0].and = t;
+            def.rule_blocks[0].or = t.dual();
+            let n = def.inputs.len();
+            let fast = def.clone().build().unwrap();
+            let slow = double_negated(def).build().unwrap();
+            let (mut a, mut b) = ([0.0], [0.0]);
+            let mut ea = fast.evaluator();
+            let mut eb = slow.evaluator();
+            ea.evaluate(&[x, y, z][..n], &mut a).unwrap();
+            eb.evaluate(&[x, y, z][..n], &mut b).unwrap();
+            prop_assert!((a[0] - b[0]).abs() < 1e-12 || (a[0].is_nan() && b[0].is_nan()), "{} vs {}", a[0], b[0]);
+            for r in 0..fast.num_rules() {
+                prop_assert!((ea.rule_degree(0, r) - eb.rule_degree(0, r)).abs() < 1e-12);
+            }
+        }
+    }
+}
