@@ -856,12 +856,9 @@ fn param(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<Param> {
                 ..
             }) => {
                 cx.err(
-                    Diagnostic::error(
-                        id.span,
-                        format!("{what} `{}` is an output variable", id.name),
-                    )
-                    .with_label("only inputs and locals can be parameters")
-                    .with_note_at(span, "declared here"),
+                    Diagnostic::error(id.span, format!("`{}` is an output variable", id.name))
+                        .with_label(format!("{what} must be a number, an input or a local"))
+                        .with_note_at(span, "declared here"),
                 );
                 None
             }
