@@ -8,13 +8,15 @@ and writes the report from those samples only. A part whose tool is missing or f
 reported as "not available: <reason>"; nothing stops the whole run.
 
 Knobs (environment): ROUNDS (default 5) for the compiled programs, PY_ROUNDS (3) for the
-Python libraries, MIN_SECONDS (0.3) per compiled measurement, LOAD_REPEATS (3).
+Python libraries, MIN_SECONDS (0.3) per compiled measurement, LOAD_ROUNDS (3) and
+LOAD_REPEATS (2) for the FCL files, SIM_ROUNDS (3) and SWEEP_ROUNDS (2) for the biped.
 """
 
 import datetime
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -26,7 +28,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROUNDS = int(os.environ.get("ROUNDS", "5"))
 PY_ROUNDS = int(os.environ.get("PY_ROUNDS", "3"))
 MIN_S = float(os.environ.get("MIN_SECONDS", "0.3"))
-LOAD_REPEATS = int(os.environ.get("LOAD_REPEATS", "3"))
+LOAD_REPEATS = int(os.environ.get("LOAD_REPEATS", "2"))
+LOAD_ROUNDS = int(os.environ.get("LOAD_ROUNDS", "3"))
+SIM_ROUNDS = int(os.environ.get("SIM_ROUNDS", "3"))
+SWEEP_ROUNDS = int(os.environ.get("SWEEP_ROUNDS", "2"))
+SWEEP_RUNS = 64
 ENGINES = [e["name"] for e in E.ENGINES]
 # Rows per measurement for the slow Python tools (the first rows of the same input set).
 PY_ROWS = {"pyfl": {"r125": 40, "default": 200}, "pyfl-batch": {"default": 10**9},
@@ -197,45 +203,75 @@ def measure_load(R, rnd):
                        "rules_loaded": res.get("rules_loaded")})
 
 
+def scenario_duration(path):
+    import tomllib
+
+    try:
+        with open(path, "rb") as f:
+            return float(tomllib.load(f)["simulation"]["duration"])
+    except (OSError, KeyError, ValueError, TypeError):
+        return None
+
+
 def measure_biped(R, rnd):
     if not R.available("biped"):
         return
     bt = R.tools["biped"]
-    d = os.path.join(R.build, "biped", "sim%d" % rnd)
-    t0 = time.perf_counter()
-    p = subprocess.run([bt["bin"], "simulate", bt["scenario"], "--out", d], capture_output=True, text=True,
-                       timeout=300)
-    wall = time.perf_counter() - t0
-    if p.returncode != 0:
-        R.errors.setdefault(("biped", "simulate"), "exit %d: %s" % (p.returncode, (p.stderr.strip().splitlines()
-                                                                                  or ["?"])[-1][:200]))
+    dur = scenario_duration(bt["scenario"])
+    if dur is None:
+        R.errors.setdefault(("biped", "simulate"), "no [simulation] duration in the scenario")
         return
-    summ = {}
-    try:
-        summ = json.load(open(os.path.join(d, "summary.json")))
-    except (OSError, ValueError):
-        pass
-    inner = None
-    for k, v in summ.items():
-        if "wall" in k.lower() and isinstance(v, (int, float)):
-            inner = float(v)
-    R.add("biped", "simulate", "process", 5.0 / wall, {"round": rnd})
-    if inner:
-        R.add("biped", "simulate", "summary", 5.0 / inner, {"round": rnd})
-    if not bt.get("sweep"):
-        return
-    for threads in (1, 2):
-        d = os.path.join(R.build, "biped", "sweep%d_%d" % (rnd, threads))
+    if rnd < SIM_ROUNDS and ("biped", "simulate") not in R.errors:
+        d = os.path.join(R.build, "biped", "sim%d" % rnd)
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        p = subprocess.run([bt["bin"], "sweep", bt["scenario"], "--param", bt["sweep_param"], "--out", d],
-                           capture_output=True, text=True, timeout=600,
-                           env=dict(os.environ, RAYON_NUM_THREADS=str(threads)))
+        p = subprocess.run([bt["bin"], "simulate", bt["scenario"], "--out", d], capture_output=True, text=True,
+                           timeout=300)
         wall = time.perf_counter() - t0
         if p.returncode != 0:
-            R.errors.setdefault(("biped", "sweep"), "exit %d: %s" % (
-                p.returncode, (p.stderr.strip().splitlines() or ["?"])[-1][:200]))
+            R.errors[("biped", "simulate")] = "exit %d: %s" % (
+                p.returncode, (p.stderr.strip().splitlines() or ["?"])[-1][:200])
+        else:
+            summ = {}
+            try:
+                summ = json.load(open(os.path.join(d, "summary.json")))
+            except (OSError, ValueError):
+                pass
+            inner = summ.get("wall_time_s")
+            ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+            R.add("biped", "simulate", "process", dur / wall, {"round": rnd})
+            if cpu > 0:
+                R.add("biped", "simulate", "cpu", dur / cpu, {"round": rnd})
+            if isinstance(inner, (int, float)) and inner > 0:
+                R.add("biped", "simulate", "summary", dur / inner, {"round": rnd, "steps": summ.get("steps")})
+    if not bt.get("sweep") or rnd >= SWEEP_ROUNDS:
+        return
+    # 64 runs of the same scenario, mu = 1.00, 1.05, ..., 4.15 (one value each).
+    values = ",".join("%.2f" % (1 + 0.05 * k) for k in range(SWEEP_RUNS))
+    for threads in (1, 2):
+        if ("biped", "sweep") in R.errors:
             return
-        R.add("sweep", "threads-%d" % threads, "sweep", 64 / wall, {"round": rnd})
+        d = os.path.join(R.build, "biped", "sweep%d_%d" % (rnd, threads))
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        p = subprocess.run([bt["bin"], "sweep", bt["scenario"], "--param", "mu=" + values, "--out", d],
+                           capture_output=True, text=True, timeout=900,
+                           env=dict(os.environ, RAYON_NUM_THREADS=str(threads)))
+        wall = time.perf_counter() - t0
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+        runs = None
+        for w in p.stdout.split("\n"):
+            if " runs" in w and w.split()[0].isdigit():
+                runs = int(w.split()[0])
+        if p.returncode != 0 or runs != SWEEP_RUNS:
+            R.errors[("biped", "sweep")] = "exit %d, %s runs: %s" % (
+                p.returncode, runs, ((p.stderr.strip() or p.stdout.strip()).splitlines() or ["?"])[-1][:200])
+            return
+        R.add("sweep", "threads-%d" % threads, "sweep", runs / wall, {"round": rnd})
+        # CPU seconds per wall second: shows whether the second thread got a core at all.
+        R.add("sweep-cpu", "threads-%d" % threads, "sweep", cpu / wall, {"round": rnd})
 
 
 # ---------------------------------------------------------------------------------------
@@ -338,8 +374,9 @@ def report(R, path, started, load_before, load_after, elapsed):
         v = T.get("versions", {}).get(k)
         if v:
             L.append("| %s | %s |" % (k, v))
-    L.append("| rounds | %d alternating rounds of the compiled programs (%.2f s each), %d of the Python "
-             "libraries |" % (ROUNDS, MIN_S, PY_ROUNDS))
+    L.append("| rounds | evaluation: %d alternating rounds of the compiled programs (%.2f s each), %d of the "
+             "Python libraries; FCL load: %d; biped: %d simulations, %d sweeps per thread count |" % (
+                 ROUNDS, MIN_S, PY_ROUNDS, LOAD_ROUNDS, SIM_ROUNDS, SWEEP_ROUNDS))
     L.append("")
     L.append("The machine has 2 cores shared with other jobs, so every figure is the median over rounds "
              "with [min–max]; measurements of ours and theirs alternate within each round so that "
@@ -441,7 +478,7 @@ def report(R, path, started, load_before, load_after, elapsed):
             med_range(o, ms) or na(R, ("load", "ours", mb), "ours_fcl"),
             med_range(f, ms) or ("not measured (1 and 8 MB only)" if mb not in (1, 8)
                                  else na(R, ("load", "fuzzylite", mb), "fuzzylite")),
-            r or "–", "%.0f" % (fm["bytes"] / 1e6 / statistics.median(o)) if o else "–"))
+            r or "–", "%.1f" % (fm["bytes"] / 1e6 / statistics.median(o)) if o else "–"))
     co, cf = vals(R, "callgrind-load", "ours", 1), vals(R, "callgrind-load", "fuzzylite", 1)
     if co or cf:
         L.append("")
@@ -467,13 +504,19 @@ def report(R, path, started, load_before, load_after, elapsed):
             "process wall time (includes writing the outputs and plots)"
         L.append("| measurement | median [min–max] |")
         L.append("|---|---|")
-        L.append("| 5 s swapped scenario, simulated / wall time (%s) | %s |" % (src, med_range(bsim)))
+        L.append("| %.0f s swapped scenario, simulated / wall time (%s) | %s |" % (
+            scenario_duration(T["biped"]["scenario"]) or 0, src, med_range(bsim)))
         L.append("| same, process wall time incl. output files | %s |" % med_range(vals(R, "biped", "simulate", "process")))
+        L.append("| same, process CPU time incl. output files (what a core to itself would give, roughly) | %s |" %
+                 med_range(vals(R, "biped", "simulate", "cpu")))
         s1, s2 = vals(R, "sweep", "threads-1", "sweep"), vals(R, "sweep", "threads-2", "sweep")
         if s1 and s2:
-            L.append("| 64-run sweep, runs/s, 1 thread | %s |" % med_range(s1))
-            L.append("| 64-run sweep, runs/s, 2 threads | %s |" % med_range(s2))
+            L.append("| 64-run sweep (mu = 1.00…4.15), runs/s, 1 thread (`RAYON_NUM_THREADS=1`) | %s |" % med_range(s1))
+            L.append("| same, 2 threads | %s |" % med_range(s2))
             L.append("| 2 threads / 1 thread | %s |" % ratio(s2, s1)[1])
+            c1, c2 = vals(R, "sweep-cpu", "threads-1", "sweep"), vals(R, "sweep-cpu", "threads-2", "sweep")
+            L.append("| CPU time / wall time of the sweep process, 1 thread / 2 threads | %s / %s |" % (
+                med_range(c1, lambda x: "%.2f" % x), med_range(c2, lambda x: "%.2f" % x)))
         else:
             L.append("| 64-run sweep | not available: %s |" % (
                 R.errors.get(("biped", "sweep")) or T.get("biped", {}).get("sweep_reason", "no sweep")))
@@ -567,9 +610,10 @@ def main():
     for rnd in range(ROUNDS):
         print("round %d/%d: evaluation" % (rnd + 1, ROUNDS), flush=True)
         measure_eval(R, rnd)
-        print("round %d/%d: FCL load" % (rnd + 1, ROUNDS), flush=True)
-        measure_load(R, rnd)
-        if rnd < 3:
+        if rnd < LOAD_ROUNDS:
+            print("round %d/%d: FCL load" % (rnd + 1, ROUNDS), flush=True)
+            measure_load(R, rnd)
+        if rnd < max(SIM_ROUNDS, SWEEP_ROUNDS):
             print("round %d/%d: biped" % (rnd + 1, ROUNDS), flush=True)
             measure_biped(R, rnd)
     print("instruction counts (callgrind)", flush=True)

@@ -131,8 +131,7 @@ elif [ ! -f "$SCEN" ]; then
     tool biped fail "scenario biped/scenarios/paper-swapped.toml does not exist yet"
 else
     if "$ROOT/target/release/biped" --help 2>/dev/null | grep -q sweep; then
-        # 64 runs: mu from 1 to 4.15 in steps of 0.05.
-        tool biped ok "" "bin=$ROOT/target/release/biped" "scenario=$SCEN" "sweep=true" "sweep_param=mu=1:4.15:0.05"
+        tool biped ok "" "bin=$ROOT/target/release/biped" "scenario=$SCEN" "sweep=true"
     else
         tool biped ok "" "bin=$ROOT/target/release/biped" "scenario=$SCEN" "sweep_reason=\`biped sweep\` does not exist yet"
     fi
