@@ -468,6 +468,24 @@ const SMALL: usize = 4;
 /// [`emit_cell`] for few sources: stack arrays, insertion-sorted splits.
 #[inline]
 fn emit_small(xl: f64, xr: f64, srcs: &[Src], mode: Mode, sink: &mut Sink<'_>) {
+    if let ([src], false) = (srcs, mode == Mode::BoundedSum && !srcs[0].clip) {
+        // One activated term on the cell (the common case at the edges of the active
+        // region): at most one crossing with its clip level. (A scaled term under BSUM
+        // may exceed 1 and takes the general path.)
+        if src.clip {
+            let (l, r, d) = (src.l, src.r, src.d);
+            if (l - d) * (r - d) < 0.0 {
+                let x = xl + (d - l) / (r - l) * (xr - xl);
+                sink.push(xl, l.min(d), x, d);
+                sink.push(x, d, xr, r.min(d));
+            } else {
+                sink.push(xl, l.min(d), xr, r.min(d));
+            }
+        } else {
+            sink.push(xl, src.l * src.d, xr, src.r * src.d);
+        }
+        return;
+    }
     // Crossing points, then the cell's right end as a sentinel.
     let mut splits = [0.0f64; SMALL + 1];
     let mut n_split = 0;

@@ -41,6 +41,37 @@
 //! assert!(matches!(ev.evaluate(&[f64::NAN], &mut tip), Err(Error::NonFiniteInput { .. })));
 //! # Ok::<(), fuzzy::Error>(())
 //! ```
+//!
+//! # Semantics (see `shared/fcl-grammar.md` §4)
+//! - Point lists continue flat beyond their ends; at a vertical step the first listed
+//!   point wins; literal points must be non-decreasing in x, points with input-variable x
+//!   are sorted at each evaluation.
+//! - AND/OR must be De Morgan partners ([`TNorm::dual`]). Rule and subconclusion weights
+//!   multiply the degree before activation.
+//! - Accumulation is pointwise over every activation, across all rule blocks concluding
+//!   an output; NSUM is the global normalisation of IEC 61131-7.
+//! - No rule active: `hold_previous` (NC), else `default`, else NaN
+//!   (see [`Evaluator`]). Inputs are never clamped unless `lock_range` is set.
+//! - Names are compared exactly; `*_ignore_case` lookups serve case-insensitive front ends.
+//!
+//! # Design notes (refinements of the original sketch)
+//! - [`Activation`] is an alias of [`TNorm`]: MIN and PROD are exact, any other T-norm is
+//!   accepted (fuzzylite) and evaluated numerically.
+//! - One error enum for the crate: [`EvalError`] is [`Error`].
+//! - Indices are typed per kind: [`InputId`], [`OutputId`], [`TermId`] (within its
+//!   variable); rules are addressed by `(block, rule)` indices.
+//! - The numerical resolution lives on each output ([`OutputVariable::resolution`]).
+//! - Subconclusions may carry hedges (fuzzylite); they make that output numerical.
+//! - MM is `(LM + RM) / 2` (fuzzylite's definition).
+//!
+//! # Performance
+//! Everything name- or shape-dependent is resolved when the engine is built: terms are
+//! compiled with reciprocal widths; rule blocks made only of plain conjunctions are
+//! grouped by their first two literals so a zero degree skips the whole group; outputs
+//! with constant piecewise-linear terms get precomputed cells (merged breakpoints with
+//! each term's line on each cell), so defuzzification neither sorts nor searches; with
+//! MAX accumulation degrees are aggregated per term before the set is built.
+//! `fuzzy::samples` holds the benchmark engines.
 
 // Tests may unwrap: a panic there is a failing test, not a user-facing crash.
 #![cfg_attr(test, allow(clippy::unwrap_used))]

@@ -462,7 +462,7 @@ impl Mf {
         self.height * self.shape(x)
     }
 
-    #[inline]
+    #[inline(always)]
     fn shape(&self, x: f64) -> f64 {
         let p = &self.p;
         let k = &self.k;

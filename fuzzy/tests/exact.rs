@@ -225,3 +225,24 @@ fn numerical_error_shrinks_with_resolution() {
     assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
     assert!(errors[2] < 1e-5, "{errors:?}");
 }
+
+/// Scaled activations of one term that sum above 1 under BSUM: the bounded sum must clip
+/// the scaled set at 1 (a plateau), on the fast per-term path too.
+#[test]
+fn bounded_sum_of_scaled_terms_clips_at_one() {
+    for defuzz in [
+        Defuzzifier::Centroid,
+        Defuzzifier::Bisector,
+        Defuzzifier::SmallestOfMaximum,
+        Defuzzifier::LargestOfMaximum,
+    ] {
+        let c = Case {
+            terms: vec![(Shape::triangle(-0.9, 0.1, 0.5), 1.0)],
+            rules: vec![(0, TNorm::Product), (0, TNorm::Product)],
+            degrees: vec![0.8, 0.7],
+            accu: SNorm::BoundedSum,
+            defuzz,
+        };
+        check(&c, 2e-6).unwrap();
+    }
+}
