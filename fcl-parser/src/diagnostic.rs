@@ -151,7 +151,8 @@ fn render_one(
         .chars()
         .count()
         .max(1);
-    let carets = style.paint("1;31", &"^".repeat(width));
+    let colour = if d.is_error() { "1;31" } else { "1;33" };
+    let carets = style.paint(colour, &"^".repeat(width));
     match &d.label {
         Some(l) => {
             let _ = writeln!(out, "{pad} | {}{carets} {l}", " ".repeat(lead));
