@@ -236,15 +236,13 @@ fn skip_line(b: &[u8], mut i: usize) -> usize {
     i
 }
 
-fn digits(b: &[u8], i: &mut usize, out: &mut String) -> bool {
+fn digits(b: &[u8], i: &mut usize) -> bool {
     let start = *i;
     while *i < b.len() {
         let c = b[*i];
-        if c.is_ascii_digit() {
-            out.push(c as char);
-        } else if c == b'_' && *i > start && b.get(*i + 1).is_some_and(u8::is_ascii_digit) {
-            // 61131-3 digit separator; only between digits
-        } else {
+        // `_` is the 61131-3 digit separator, only between digits
+        let sep = c == b'_' && *i > start && b.get(*i + 1).is_some_and(u8::is_ascii_digit);
+        if !(c.is_ascii_digit() || sep) {
             break;
         }
         *i += 1;
@@ -254,8 +252,7 @@ fn digits(b: &[u8], i: &mut usize, out: &mut String) -> bool {
 
 fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
     let start = *i;
-    let mut text = String::new();
-    digits(b, i, &mut text);
+    digits(b, i);
     let mut integer = true;
     if b.get(*i) == Some(&b'#') {
         *i += 1;
@@ -268,39 +265,43 @@ fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
         ));
     }
     if b.get(*i) == Some(&b'.') && b.get(*i + 1) != Some(&b'.') {
-        if b.get(*i + 1).is_some_and(u8::is_ascii_digit) {
-            *i += 1;
-            text.push('.');
-            digits(b, i, &mut text);
-            integer = false;
-        } else {
-            *i += 1;
+        *i += 1;
+        if !digits(b, i) {
             return Err(Diagnostic::error(
                 Span::new(start, *i),
                 "a real literal needs a digit after the decimal point (write `5.0`, not `5.`)",
             ));
         }
+        integer = false;
     }
     if matches!(b.get(*i), Some(b'e' | b'E')) {
         let mut j = *i + 1;
-        let mut exp = String::from("e");
-        if let Some(&s @ (b'+' | b'-')) = b.get(j) {
-            exp.push(s as char);
+        if let Some(b'+' | b'-') = b.get(j) {
             j += 1;
         }
-        if digits(b, &mut j, &mut exp) {
-            *i = j;
-            text.push_str(&exp);
-            integer = false;
-        } else {
-            *i = j;
+        let ok = digits(b, &mut j);
+        *i = j;
+        if !ok {
             return Err(Diagnostic::error(
                 Span::new(start, *i),
                 "malformed exponent in numeric literal",
             ));
         }
+        integer = false;
     }
-    match text.parse::<f64>() {
+    let raw = &b[start..*i];
+    let parsed = if raw.contains(&b'_') {
+        let text: String = raw
+            .iter()
+            .filter(|&&c| c != b'_')
+            .map(|&c| c as char)
+            .collect();
+        text.parse::<f64>()
+    } else {
+        // the literal is ASCII digits, `.`, `e` and signs only
+        std::str::from_utf8(raw).unwrap_or("x").parse::<f64>()
+    };
+    match parsed {
         Ok(value) if value.is_finite() => Ok(TokenKind::Number { value, integer }),
         _ => Err(Diagnostic::error(
             Span::new(start, *i),
