@@ -422,6 +422,9 @@ fn lower_block(
                             }
                             range = Some(r.clone());
                         }
+                        VarItem::Method(m, s) if strict_alg(&mut cx, m, "METHOD", IEC_METHOD) => {
+                            method = Some(*s);
+                        }
                         VarItem::Method(m, s) => {
                             if method.is_some() {
                                 cx.err(Diagnostic::error(
@@ -480,6 +483,7 @@ fn lower_block(
                                 },
                             };
                         }
+                        VarItem::Accu(a, _) if strict_alg(&mut cx, a, "ACCU", IEC_ACCU) => {}
                         VarItem::Accu(a, _) if a.is("NONE") => {}
                         VarItem::Accu(a, s) => match snorm(&a.name) {
                             Some(n) => {
@@ -577,6 +581,18 @@ fn lower_block(
         let mut last_is_and = true;
         let mut labels: HashMap<String, Span> = HashMap::new();
         for it in &rb.items {
+            let alg = match it {
+                RuleBlockItem::And(a, _) => Some((a, "AND", IEC_AND)),
+                RuleBlockItem::Or(a, _) => Some((a, "OR", IEC_OR)),
+                RuleBlockItem::Act(a, _) => Some((a, "ACT", IEC_ACT)),
+                RuleBlockItem::Accu(a, _) => Some((a, "ACCU", IEC_ACCU)),
+                _ => None,
+            };
+            if let Some((a, kw, allowed)) = alg {
+                if strict_alg(&mut cx, a, kw, allowed) {
+                    continue;
+                }
+            }
             match it {
                 RuleBlockItem::And(a, _)
                 | RuleBlockItem::Or(a, _)
@@ -1421,6 +1437,31 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
 const TNORM_NAMES: &str =
     "MIN, PROD, BDIF, DMIN, NIPMIN, HAMACHER, EINSTEIN (fuzzylite: HPROD, DPROD, EPROD, NMIN)";
 const SNORM_NAMES: &str = "MAX, ASUM, BSUM, NSUM, PROBOR, SUM, DMAX, NIPMAX, EINSTEIN, HAMACHER (fuzzylite: ESUM, DSUM, HSUM, NMAX)";
+
+const IEC_AND: &[&str] = &["MIN", "PROD", "BDIF"];
+const IEC_OR: &[&str] = &["MAX", "ASUM", "BSUM"];
+const IEC_ACT: &[&str] = &["MIN", "PROD"];
+const IEC_ACCU: &[&str] = &["MAX", "BSUM", "NSUM"];
+const IEC_METHOD: &[&str] = &["COG", "COGS", "COA", "LM", "RM"];
+
+/// In the strict dialect, rejects algorithm names the standard does not have; returns
+/// whether it did (so the item is not lowered further).
+fn strict_alg(cx: &mut Cx<'_>, a: &Ident, kw: &str, allowed: &[&str]) -> bool {
+    if cx.dialect != Dialect::Strict || allowed.iter().any(|k| a.is(k)) {
+        return false;
+    }
+    cx.err(
+        Diagnostic::error(
+            a.span,
+            format!("`{}` is not an IEC 61131-7 {kw} algorithm", a.name),
+        )
+        .with_note(format!(
+            "the standard has: {}; the tolerant dialect accepts more",
+            allowed.join(", ")
+        )),
+    );
+    true
+}
 
 fn unknown_alg(a: &Ident, what: &str, valid: &str) -> Diagnostic {
     Diagnostic::error(a.span, format!("unknown {what} `{}`", a.name))
