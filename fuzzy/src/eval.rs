@@ -323,6 +323,11 @@ impl Evaluator {
 
     fn clamp_inputs(&mut self) {
         for (ci, x) in self.engine.inner.inputs.iter().zip(&mut self.inputs) {
+            if !ci.enabled && !x.is_finite() {
+                // A disabled input is not checked, but it may still feed a term
+                // parameter or a weight: keep NaN out of the engine.
+                *x = 0.0;
+            }
             if let Some((lo, hi)) = ci.lock {
                 *x = x.clamp(lo, hi);
             }

@@ -32,7 +32,8 @@ pub struct InputVariable {
     /// Requires a range.
     #[serde(default)]
     pub lock_range: bool,
-    /// A disabled input gives degree 0 to all its terms and is not checked for finiteness.
+    /// A disabled input gives degree 0 to all its terms and is not checked for finiteness
+    /// (a non-finite value reads as 0 where it is used as a parameter or weight).
     #[serde(default = "yes")]
     pub enabled: bool,
 }

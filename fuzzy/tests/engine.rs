@@ -474,3 +474,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn disabled_input_may_be_nan_but_never_leaks_it() {
+    let mut d = one_rule(tri_out());
+    d.inputs.push(InputVariable::new("w", 0.0, 1.0));
+    d.inputs[1].enabled = false;
+    d.rule_blocks[0].rules[0].weight = "w".into();
+    let engine = d.build().unwrap();
+    let mut ev = engine.evaluator();
+    let mut y = [0.0];
+    ev.evaluate(&[0.9, f64::NAN], &mut y).unwrap();
+    // The weight reads 0: no rule is active, so the output is the (absent) default.
+    assert_eq!(ev.rule_degree(0, 0), 0.0);
+    assert!(y[0].is_nan());
+    // An enabled input with NaN is still an error.
+    assert!(ev.evaluate(&[f64::NAN, 0.5], &mut y).is_err());
+}
