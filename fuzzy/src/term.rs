@@ -454,7 +454,7 @@ impl Mf {
     }
 
     /// The degree of membership of `x`, height included; in `[0, height]`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
         if !self.valid {
             return 0.0;
@@ -462,7 +462,7 @@ impl Mf {
         self.height * self.shape(x)
     }
 
-    #[inline]
+    #[inline(always)]
     fn shape(&self, x: f64) -> f64 {
         let p = &self.p;
         let k = &self.k;
