@@ -35,6 +35,9 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
+/// Colour index of black reference lines.
+const REF_BLACK: usize = usize::MAX;
+
 fn color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
@@ -172,7 +175,13 @@ where
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
     for (label, ci, v) in refs {
-        let c = color(*ci);
+        // Reference lines are drawn on top of the curves, so once a joint has converged its
+        // desired value stays visible: black unless a colour is asked for.
+        let c = if *ci == REF_BLACK {
+            RGBColor(40, 40, 40)
+        } else {
+            color(*ci)
+        };
         let series = DashedLineSeries::new(vec![(t0, *v), (t1, *v)], 4, 4, c.stroke_width(1));
         let anno = chart.draw_series(series)?;
         if !label.is_empty() {
@@ -213,10 +222,10 @@ impl Figure for AnglesFigure<'_> {
             .iter()
             .map(|&i| (format!("q{}", i + 1), i, col(i)))
             .collect();
-        let hip_refs: Vec<_> = [2, 3]
-            .iter()
-            .map(|&i| (format!("q{} desired", i + 1), i, tr.q_des[i]))
-            .collect();
+        let hip_refs = vec![
+            ("q3, q4 desired".to_string(), REF_BLACK, tr.q_des[2]),
+            (String::new(), REF_BLACK, tr.q_des[3]),
+        ];
         time_panel(
             &top,
             tr,
@@ -227,7 +236,19 @@ impl Figure for AnglesFigure<'_> {
             None,
         )?;
         let all: Vec<_> = (0..6).map(|i| (format!("q{}", i + 1), i, col(i))).collect();
-        let refs: Vec<_> = (0..6).map(|i| (String::new(), i, tr.q_des[i])).collect();
+        let refs: Vec<_> = (0..6)
+            .map(|i| {
+                (
+                    if i == 0 {
+                        "desired".to_string()
+                    } else {
+                        String::new()
+                    },
+                    REF_BLACK,
+                    tr.q_des[i],
+                )
+            })
+            .collect();
         time_panel(
             &bottom,
             tr,
