@@ -169,6 +169,10 @@ fn range(r: Option<(f64, f64)>) -> Option<String> {
 }
 
 /// Writes a single engine definition as one FUNCTION_BLOCK.
+///
+/// Names are written as they are: definitions read from FCL always have valid ones; a
+/// definition built in code must use FCL identifiers (a letter or `_`, then letters, digits
+/// and `_`; not a keyword such as `RANGE`) for the text to read back.
 pub fn write(def: &EngineDef) -> String {
     let mut s = String::new();
     if def.name.is_empty() {
