@@ -163,9 +163,9 @@ pub(crate) struct CBlock {
     pub groups: Box<[Group]>,
     /// Rules not covered by a group.
     pub ungrouped: Box<[usize]>,
-    /// The fast form, when every rule is a conjunction of plain literals with constant
-    /// weights.
-    pub flat: Option<Flat>,
+    /// The fast form of the rules that are conjunctions of plain literals with constant
+    /// weights, and the indices of the remaining rules (evaluated the general way).
+    pub flat: Option<(Flat, Box<[usize]>)>,
 }
 
 /// A rule block of plain conjunctions, grouped two levels deep by the first two literals
@@ -214,29 +214,36 @@ pub(crate) struct FlatConcl {
     pub index: u32,
 }
 
-fn flatten(rules: &[CRule]) -> Option<Flat> {
+/// The flat form of the block's plain rules, and the indices of the other rules.
+fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
     let plain = |l: &Lit| !l.negated && l.hedges.is_empty();
     let mut keyed = Vec::with_capacity(rules.len());
+    let mut rest = Vec::new();
     for (i, r) in rules.iter().enumerate() {
-        let Antecedent::Conj(lits) = &r.antecedent else {
-            return None;
-        };
-        let Weight::Const(w) = r.weight else {
-            return None;
-        };
-        if !lits.iter().all(plain) {
-            return None;
-        }
-        let mut cw = Vec::with_capacity(r.conclusions.len());
-        for c in r.conclusions.iter() {
-            let Weight::Const(x) = c.weight else {
+        let flat_weights = |r: &CRule| -> Option<(f64, Vec<f64>)> {
+            let Weight::Const(w) = r.weight else {
                 return None;
             };
-            if !c.hedges.is_empty() {
-                // Hedged conclusions are rare; keep the general path for them.
-                return None;
+            let mut cw = Vec::with_capacity(r.conclusions.len());
+            for c in r.conclusions.iter() {
+                let Weight::Const(x) = c.weight else {
+                    return None;
+                };
+                if !c.hedges.is_empty() {
+                    // Hedged conclusions are rare; they keep the general path.
+                    return None;
+                }
+                cw.push(x);
             }
-            cw.push(x);
+            Some((w, cw))
+        };
+        let (Antecedent::Conj(lits), Some((w, cw))) = (&r.antecedent, flat_weights(r)) else {
+            rest.push(i);
+            continue;
+        };
+        if !lits.iter().all(plain) {
+            rest.push(i);
+            continue;
         }
         let first = lits[0].term as u32;
         let second = lits.get(1).map_or(NO_TERM, |l| l.term as u32);
@@ -296,7 +303,10 @@ fn flatten(rules: &[CRule]) -> Option<Flat> {
     flat.rules = frules.into_boxed_slice();
     flat.lits = flits.into_boxed_slice();
     flat.concls = fconcls.into_boxed_slice();
-    Some(flat)
+    if flat.rules.is_empty() {
+        return None;
+    }
+    Some((flat, rest.into_boxed_slice()))
 }
 
 #[derive(Debug, Clone)]

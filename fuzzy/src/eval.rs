@@ -385,7 +385,7 @@ impl Evaluator {
             if !b.enabled {
                 continue;
             }
-            if let Some(f) = &b.flat {
+            let leftover: &[usize] = if let Some((f, rest)) = &b.flat {
                 if b.and == TNorm::Min {
                     run_flat::<true>(
                         f,
@@ -409,8 +409,10 @@ impl Evaluator {
                         &mut self.acts,
                     );
                 }
-                continue;
-            }
+                rest
+            } else {
+                &[]
+            };
             let mut fire = |ri: usize, rule: &CRule| {
                 let mut d = match &rule.antecedent {
                     Antecedent::Conj(lits) => conj(b.and, lits, ctx.deg),
@@ -437,6 +439,12 @@ impl Evaluator {
                     }
                 }
             };
+            if b.flat.is_some() {
+                for &ri in leftover {
+                    fire(ri, &b.rules[ri]);
+                }
+                continue;
+            }
             for g in b.groups.iter() {
                 if ctx.deg[g.term] == 0.0 {
                     continue;

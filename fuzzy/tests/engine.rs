@@ -455,7 +455,9 @@ proptest! {
     #[test]
     fn flat_and_tree_rule_paths_agree(x in -1.2..1.2f64, y in -1.2..1.2f64, z in -1.2..1.2f64,
                                       t in prop::sample::select(TNorm::ALL.to_vec())) {
-        for def in [pd(), grid3()] {
+        for (def, scale) in [(pd(), 1.0), (grid3(), 1.0), (tipper(), 4.0)] {
+            // The tipper mixes flat conjunctions with an OR rule (general path).
+            let (x, y, z) = if scale == 1.0 { (x, y, z) } else { ((x + 1.25) * scale, (y + 1.25) * scale, (z + 1.25) * scale) };
             let mut def = def;
             def.rule_blocks[0].and = t;
             def.rule_blocks[0].or = t.dual();
