@@ -671,7 +671,12 @@ fn s_shape(x: f64, a: f64, b: f64, inv_w: f64) -> f64 {
 /// listed point's degree applies.
 #[inline]
 pub(crate) fn points_eval(pts: &[(f64, f64)], x: f64) -> f64 {
-    let i = pts.partition_point(|q| q.0 < x);
+    // First index with x_i >= x; a linear scan beats binary search on short lists.
+    let i = if pts.len() <= 8 {
+        pts.iter().position(|q| q.0 >= x).unwrap_or(pts.len())
+    } else {
+        pts.partition_point(|q| q.0 < x)
+    };
     if i == pts.len() {
         return pts.last().map_or(0.0, |q| q.1);
     }
