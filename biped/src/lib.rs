@@ -1,1 +1,38 @@
-//! biped crate (work in progress).
+//! The dual-support 6-DOF planar biped of Cocaud & Jnifene: an immutable [`Model`], a
+//! preallocated [`Data`] workspace and free algorithms (Pinocchio style).
+//!
+//! - [`model`]: parameters ([`RobotParams`], the `[robot]` section) and the validated [`Model`].
+//! - [`kinematics`]: joint positions, G, centre of gravity, c(q), C(q), Jacobians, support area.
+//! - [`dynamics`]: M, N, P, Ċq̇, λ (eq. 7), q̈ (eq. 5), energy, ground reactions.
+//! - [`integrate`]: RK4, Dormand–Prince 5(4), Baumgarte, projection, disturbances.
+//! - [`scenario`]: TOML scenario files.
+//!
+//! ```
+//! use biped::{constrained_dynamics, Data, Model, Stabilisation};
+//! let model = Model::paper();
+//! let mut data = Data::new(&model);
+//! let q = model.desired_posture();
+//! constrained_dynamics(&model, &mut data, &q, &[0.0; 6], &[0.0; 6], Stabilisation::None).unwrap();
+//! // The ground holds the free foot up: its normal force −λ_x is positive.
+//! assert!(-data.lambda[0] > 0.0);
+//! ```
+
+pub mod dynamics;
+pub mod error;
+pub mod integrate;
+pub mod kinematics;
+pub mod model;
+pub mod scenario;
+
+pub use dynamics::{
+    compute_terms, constrained_dynamics, energy, external_generalized_force, ground_reaction, Data,
+    Energy, GroundReaction, Stabilisation,
+};
+pub use error::{Error, Result};
+pub use integrate::{
+    project_position, project_state, project_velocity, rk4_step, Disturbance, DopriOptions,
+    Integrator, Method, PositionProjection, State, Stats, Workspace,
+};
+pub use kinematics::{Placement, Pose, SupportArea};
+pub use model::{Forward, Model, RobotParams, NC, NQ};
+pub use scenario::Scenario;

@@ -1,0 +1,100 @@
+//! The crate's single error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in the `biped` crate: bad scenario input, numerical
+/// failures of the dynamics (singular configurations) and of the integrators, and I/O.
+///
+/// Numerical failures are values, never NaN: a dynamics evaluation either fills its
+/// outputs with finite numbers or returns one of these variants.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// The scenario file is not valid TOML or does not match the schema. The message of
+    /// `source` carries the line and column.
+    #[error("{}: {source}", path.display())]
+    Toml {
+        /// The scenario file.
+        path: PathBuf,
+        /// The parser's error (with line and column).
+        source: Box<toml::de::Error>,
+    },
+    /// A JSON input (e.g. the `--states` file of `biped dynamics`) could not be parsed.
+    #[error("{}: {source}", path.display())]
+    Json {
+        /// The JSON file.
+        path: PathBuf,
+        /// The parser's error (with line and column).
+        source: serde_json::Error,
+    },
+    /// A parameter has an unphysical or inconsistent value; `key` names it as written in
+    /// the scenario file (e.g. `robot.a1`, `disturbance[2].end`).
+    #[error("invalid value for `{key}`: {reason}")]
+    InvalidParameter {
+        /// Dotted key path of the offending value.
+        key: String,
+        /// Why it was rejected (includes the value).
+        reason: String,
+    },
+    /// An input vector of a dynamics evaluation contains NaN or ±∞.
+    #[error("non-finite input `{what}` to the dynamics: {values:?}")]
+    NonFinite {
+        /// Which input (`q`, `qd`, `tau`, `external force`).
+        what: &'static str,
+        /// The offending vector.
+        values: [f64; 6],
+    },
+    /// The mass matrix M(q) is not (numerically) positive definite: the Cholesky pivot of
+    /// `joint` (1-based) is ≤ 0 or negligible relative to the largest diagonal entry.
+    #[error("mass matrix M(q) is singular: Cholesky pivot of joint {joint} is {pivot:e}{cause}")]
+    MassMatrixSingular {
+        /// 1-based joint index whose pivot failed.
+        joint: usize,
+        /// The squared pivot (the Schur complement of that joint), in kg·m².
+        pivot: f64,
+        /// Human-readable hint at the physical cause (may be empty).
+        cause: &'static str,
+    },
+    /// The 2×2 constraint-space inertia C·M⁻¹·Cᵀ is ill-conditioned (C loses rank), so
+    /// the contact force λ of eq. (7) is undefined, e.g. straight parallel legs with l = 0.
+    #[error(
+        "constraint matrix C·M⁻¹·Cᵀ is ill-conditioned (reciprocal condition number \
+         {rcond:e}): C(q) has lost rank, e.g. straight parallel legs"
+    )]
+    ConstraintSingular {
+        /// λ_min/λ_max of C·M⁻¹·Cᵀ (0 when exactly singular).
+        rcond: f64,
+    },
+    /// The Gauss–Newton projection onto c(q) = 0 did not converge.
+    #[error(
+        "projection onto the constraint c(q) = 0 failed after {iterations} iterations \
+         (|c| = {residual:e} m)"
+    )]
+    ProjectionFailed {
+        /// Iterations performed.
+        iterations: usize,
+        /// Final constraint residual |c(q)| in m.
+        residual: f64,
+    },
+    /// The adaptive integrator could not meet its tolerance with a step above the minimum.
+    #[error("adaptive step size fell to {h:e} s at t = {t} s (minimum {h_min:e} s)")]
+    StepSizeTooSmall {
+        /// Time at which the step failed, in s.
+        t: f64,
+        /// The rejected step size, in s.
+        h: f64,
+        /// The configured minimum step, in s.
+        h_min: f64,
+    },
+}
+
+/// Shorthand for `Result<T, biped::Error>`.
+pub type Result<T> = std::result::Result<T, Error>;
