@@ -309,13 +309,8 @@ pub fn constrained_dynamics(
 
 /// Copies M into L and factors it in place, with the singularity checks.
 fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
-    let mut diag_max = 0.0f64;
-    for i in 0..NQ {
-        diag_max = diag_max.max(data.M[(i, i)]);
-        for j in 0..NQ {
-            data.L[(i, j)] = data.M[(i, j)];
-        }
-    }
+    data.L.copy_from(&data.M);
+    let diag_max = (0..NQ).map(|i| data.M[(i, i)]).fold(0.0f64, f64::max);
     let cause = |joint: usize| {
         if joint == NQ && model.params.foot_inertia == 0.0 {
             " (joint 6 moves no mass without a free-foot inertia: set robot.foot_inertia > 0)"

@@ -93,6 +93,10 @@ pub struct Workspace {
     pub tau: [f64; NQ],
     /// Number of right-hand-side evaluations so far.
     pub evaluations: u64,
+    /// External load ([F_x, F_y] N, moment N·m) of the current step: the disturbances
+    /// active at the step's midpoint, held for the whole step so a step that ends on a
+    /// window edge integrates a smooth right-hand side.
+    load: ([f64; 2], f64),
     k: [[f64; NY]; 7],
     ytmp: [f64; NY],
 }
@@ -106,14 +110,16 @@ impl Workspace {
             disturbances: Vec::new(),
             tau: [0.0; NQ],
             evaluations: 0,
+            load: ([0.0; 2], 0.0),
             k: [[0.0; NY]; 7],
             ytmp: [0.0; NY],
         }
     }
 }
 
-/// The ODE right-hand side ẏ = (q̇, q̈(t, q, q̇)) with τ from `torque` plus the active
-/// disturbances mapped to generalised forces. Writes into `out` (rad/s, rad/s²).
+/// The ODE right-hand side ẏ = (q̇, q̈(t, q, q̇)) with τ from `torque` plus the step's
+/// external load (`ws.load`) mapped to generalised forces. Writes stage `out_stage`
+/// (rad/s, rad/s²).
 ///
 /// # Errors
 /// Those of [`constrained_dynamics`].
@@ -135,7 +141,7 @@ where
     let mut tau = [0.0; NQ];
     torque(t, &q, &qd, &mut tau);
     ws.tau = tau;
-    let (f, m) = external_load(&ws.disturbances, t);
+    let (f, m) = ws.load;
     if f != [0.0; 2] || m != 0.0 {
         let g = dynamics::external_generalized_force(model, &q, f, m);
         for i in 0..NQ {
@@ -151,7 +157,8 @@ where
 }
 
 /// One classical fourth-order Runge–Kutta step of size `dt` (s) from time `t` (s); updates
-/// `state` in place. Allocates nothing.
+/// `state` in place. Disturbances are those active at t + dt/2 (exact when window edges
+/// lie on the step grid). Allocates nothing.
 ///
 /// # Errors
 /// Those of [`constrained_dynamics`] at any stage; `state` is then unchanged.
@@ -167,6 +174,7 @@ where
     F: FnMut(f64, &[f64; NQ], &[f64; NQ], &mut [f64; NQ]),
 {
     let y = state.to_vec();
+    ws.load = external_load(&ws.disturbances, t + 0.5 * dt);
     rhs(model, ws, t, &y, torque, 0)?;
     for (stage, (a, c)) in [(0.5, 0.5), (0.5, 0.5), (1.0, 1.0)].into_iter().enumerate() {
         let prev = ws.k[stage];
@@ -389,8 +397,8 @@ impl Integrator {
     {
         let mut y = state.to_vec();
         // k1 is evaluated afresh on entry (the caller may have changed the state or the
-        // disturbances); afterwards the FSAL stage k7 is reused.
-        rhs(model, &mut self.ws, *t, &y, torque, 0)?;
+        // disturbances); afterwards the FSAL stage k7 is reused while the load is unchanged.
+        let mut k1_load = None;
         while *t < t_end {
             // Land exactly on the end time and on disturbance window edges.
             let edge = self
@@ -412,6 +420,12 @@ impl Integrator {
                     h,
                     h_min: o.h_min,
                 });
+            }
+            // Steps never cross a window edge, so the midpoint load holds for all of it.
+            self.ws.load = external_load(&self.ws.disturbances, *t + 0.5 * h);
+            if k1_load != Some(self.ws.load) {
+                rhs(model, &mut self.ws, *t, &y, torque, 0)?;
+                k1_load = Some(self.ws.load);
             }
             for s in 1..7 {
                 let a = &DP_A[s];
@@ -454,7 +468,7 @@ impl Integrator {
                     let mut s = State::from_vec(&y);
                     project_state(model, &mut s)?;
                     y = s.to_vec();
-                    rhs(model, &mut self.ws, *t, &y, torque, 0)?;
+                    k1_load = None;
                 }
                 *state = State::from_vec(&y);
                 // A step shortened to hit a target must not shrink the next proposal.
