@@ -25,10 +25,12 @@
 //! and Ċq̇ = −Σ_k b_Ak·ℓ_k·u(θ_k)·ω_k².
 //!
 //! # Solve
-//! One Cholesky M = L·Lᵀ (faer, in place), one triangular solve of the 6×3 block
-//! [Cᵀ | f] with f = τ − N − P, giving X = M⁻¹Cᵀ and y = M⁻¹f; then S = C·[X | y] by one
-//! faer `matmul`, λ = (C·M⁻¹·Cᵀ)⁻¹·(C·y + b) by a checked 2×2 solve, and q̈ = y − X·λ.
-//! With b = Ċq̇ this is eqs. (7) and (5) exactly; Baumgarte uses b = Ċq̇ + 2α·Cq̇ + β²·c.
+//! One Cholesky M = L·Lᵀ (faer, in place); one forward substitution of the 6×3 block
+//! [Cᵀ | f] with f = τ − N − P, giving [W | z] = L⁻¹[Cᵀ | f]; then S = Wᵀ·[W | z] by one
+//! faer `matmul`, which is [C·M⁻¹·Cᵀ | C·M⁻¹·f]; λ = (C·M⁻¹·Cᵀ)⁻¹·(C·M⁻¹·f + b) by a
+//! checked 2×2 solve (eq. 7); and q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ) by one back substitution
+//! (eq. 5). With b = Ċq̇ this is eqs. (7) and (5) exactly; Baumgarte uses
+//! b = Ċq̇ + 2α·Cq̇ + β²·c.
 #![allow(non_snake_case)]
 // Index loops mirror the formulas; negated comparisons are deliberate: they also reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
@@ -36,6 +38,9 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Accum, Mat, Par};
 
 use crate::error::{Error, Result};
@@ -84,9 +89,9 @@ pub struct Data {
     pub rcond: f64,
     /// Cholesky factor L of M (lower triangle valid after a successful evaluation).
     L: Mat<f64>,
-    /// [Cᵀ | f] before the solve, [M⁻¹Cᵀ | M⁻¹f] after, 6×3.
+    /// [Cᵀ | f] before the forward substitution, [W | z] = L⁻¹[Cᵀ | f] after, 6×3.
     rhs: Mat<f64>,
-    /// C·[M⁻¹Cᵀ | M⁻¹f], 2×3.
+    /// Wᵀ[W | z] = [C·M⁻¹·Cᵀ | C·M⁻¹·f], 2×3.
     S: Mat<f64>,
     /// faer scratch memory, sized once for the Cholesky and the solve.
     buf: MemBuffer,
@@ -164,10 +169,17 @@ pub fn compute_terms(model: &Model, data: &mut Data, q: &[f64; NQ], qd: &[f64; N
     // D_kl = A_kl cos(θk−θl) and h_k = Σ_l A_kl sin(θk−θl) ω_l² over the massive links.
     let mut D = [[0.0; NQ]; NQ];
     let mut h = [0.0; NQ];
+    let w2: [f64; NQ] = std::array::from_fn(|k| w[k] * w[k]);
     for k in 0..NLINK {
-        for l in 0..NLINK {
-            D[k][l] = A[k][l] * (c[k] * c[l] + s[k] * s[l]);
-            h[k] += A[k][l] * (s[k] * c[l] - c[k] * s[l]) * w[l] * w[l];
+        D[k][k] = A[k][k];
+        for l in k + 1..NLINK {
+            // D is symmetric and sin(θk−θl) antisymmetric: evaluate each pair once.
+            let dkl = A[k][l] * (c[k] * c[l] + s[k] * s[l]);
+            let skl = A[k][l] * (s[k] * c[l] - c[k] * s[l]);
+            D[k][l] = dkl;
+            D[l][k] = dkl;
+            h[k] += skl * w2[l];
+            h[l] -= skl * w2[k];
         }
     }
     D[NQ - 1][NQ - 1] = model.params.foot_inertia;
@@ -257,17 +269,17 @@ pub fn constrained_dynamics(
         data.rhs[(i, 1)] = data.C[(1, i)];
         data.rhs[(i, 2)] = tau[i] - data.N[i] - data.P[i];
     }
-    let stack = MemStack::new(&mut data.buf);
-    llt::solve::solve_in_place(data.L.as_ref(), data.rhs.as_mut(), Par::Seq, stack);
+    // Forward substitution only: [W | z] = L⁻¹[Cᵀ | f], so C·M⁻¹·Cᵀ = WᵀW (symmetric by
+    // construction) and C·M⁻¹·f = Wᵀz.
+    solve_lower_triangular_in_place(data.L.as_ref(), data.rhs.as_mut(), Par::Seq);
     matmul(
         data.S.as_mut(),
         Accum::Replace,
-        data.C.as_ref(),
+        data.rhs.as_ref().subcols(0, NC).transpose(),
         data.rhs.as_ref(),
         1.0,
         Par::Seq,
     );
-
     let mut bias = data.cdot_qd;
     if stab == Stabilisation::Baumgarte {
         let (alpha, beta) = (model.params.baumgarte_alpha, model.params.baumgarte_beta);
@@ -301,8 +313,18 @@ pub fn constrained_dynamics(
     let det = a * d - bb * bb;
     let lam = [(d * r0 - bb * r1) / det, (a * r1 - bb * r0) / det];
     data.lambda = lam;
+    // q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ): one back substitution.
     for i in 0..NQ {
-        data.qdd[i] = data.rhs[(i, 2)] - data.rhs[(i, 0)] * lam[0] - data.rhs[(i, 1)] * lam[1];
+        let v = data.rhs[(i, 2)] - data.rhs[(i, 0)] * lam[0] - data.rhs[(i, 1)] * lam[1];
+        data.rhs[(i, 2)] = v;
+    }
+    solve_upper_triangular_in_place(
+        data.L.as_ref().transpose(),
+        data.rhs.as_mut().subcols_mut(NC, 1),
+        Par::Seq,
+    );
+    for i in 0..NQ {
+        data.qdd[i] = data.rhs[(i, 2)];
     }
     Ok(())
 }
