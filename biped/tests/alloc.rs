@@ -1,6 +1,7 @@
 //! A dynamics evaluation, an RK4 step and an adaptive integration allocate nothing once the
-//! workspaces exist (counted by an instrumented global allocator; this file holds a single
-//! test so no other test allocates concurrently).
+//! workspaces exist, counted by an instrumented global allocator. The allocator counts every
+//! thread, and libtest's own threads allocate now and then, so this test runs without the
+//! libtest harness (`harness = false` in Cargo.toml): a plain `main` on a single thread.
 
 use biped::{
     constrained_dynamics, project_state, rk4_step, Data, DopriOptions, Integrator, Method, Model,
@@ -12,7 +13,11 @@ use std::alloc::System;
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
-#[test]
+fn main() {
+    dynamics_and_integration_do_not_allocate();
+    println!("test dynamics_and_integration_do_not_allocate ... ok");
+}
+
 fn dynamics_and_integration_do_not_allocate() {
     let model = Model::paper();
     let mut s0 = State {
