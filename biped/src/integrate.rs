@@ -333,6 +333,8 @@ impl Integrator {
     /// # Errors
     /// Dynamics errors ([`Error::MassMatrixSingular`], [`Error::ConstraintSingular`], …),
     /// [`Error::StepSizeTooSmall`], or [`Error::ProjectionFailed`] with projection on.
+    /// Dormand–Prince treats a dynamics error in a trial stage as a step rejection and
+    /// returns it only when the step cannot shrink below `h_min`, or at the step's start.
     /// `t` and `state` then hold the last accepted step.
     pub fn advance<F>(
         &mut self,
@@ -427,6 +429,7 @@ impl Integrator {
                 rhs(model, &mut self.ws, *t, &y, torque, 0)?;
                 k1_load = Some(self.ws.load);
             }
+            let mut stage_error = None;
             for s in 1..7 {
                 let a = &DP_A[s];
                 let k = &self.ws.k;
@@ -438,7 +441,21 @@ impl Integrator {
                     y[i] + h * acc
                 });
                 self.ws.ytmp = yt;
-                rhs(model, &mut self.ws, *t + DP_C[s] * h, &yt, torque, s)?;
+                if let Err(e) = rhs(model, &mut self.ws, *t + DP_C[s] * h, &yt, torque, s) {
+                    stage_error = Some(e);
+                    break;
+                }
+            }
+            // A trial stage of an over-long step can land far off the trajectory (even in a
+            // singular posture): treat it as a rejection and retry shorter. Only when the
+            // step cannot shrink any further is the dynamics error itself returned.
+            if let Some(e) = stage_error.take() {
+                if 0.2 * h < o.h_min {
+                    return Err(e);
+                }
+                self.stats.rejected += 1;
+                self.h = 0.2 * h;
+                continue;
             }
             // Stage 7 was evaluated at y_new = ytmp (the fifth-order solution, FSAL).
             let yn = self.ws.ytmp;

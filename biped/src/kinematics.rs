@@ -258,6 +258,15 @@ mod tests {
         assert!((a.y_min + 0.05625).abs() < 1e-12);
         assert!((a.y_max - (0.26315 + 0.1125)).abs() < 1e-12);
         assert_eq!(a.placement, Placement::Ahead);
+        let beside = Model::new(&RobotParams {
+            l: 0.0,
+            ..RobotParams::default()
+        })
+        .expect("valid");
+        let a = support_area(&beside);
+        assert_eq!(a.placement, Placement::Beside);
+        assert!((a.y_min + 0.1125).abs() < 1e-12 && (a.y_max - 0.05625).abs() < 1e-12);
+        assert!((a.normalise(a.y_max) - 1.0).abs() < 1e-12 && a.normalise(a.y_min) == 0.0);
     }
 
     #[test]

@@ -236,4 +236,12 @@ fn singular_model_stops_the_integrator_with_its_error() {
     );
     assert_eq!(s, s0, "state must stay at the last good step");
     assert_eq!(t, 0.0);
+    // The adaptive integrator must not hide a genuine singularity behind step rejections.
+    let err = Integrator::new(&model, Method::DormandPrince(DopriOptions::default()))
+        .advance(&model, &mut t, &mut s, 0.01, &mut zero_torque)
+        .expect_err("singular");
+    assert!(
+        matches!(err, Error::MassMatrixSingular { joint: 6, .. }),
+        "{err}"
+    );
 }
