@@ -377,6 +377,7 @@ def report(R, path, started, load_before, load_after, elapsed):
     L.append("| rounds | evaluation: %d alternating rounds of the compiled programs (%.2f s each), %d of the "
              "Python libraries; FCL load: %d; biped: %d simulations, %d sweeps per thread count |" % (
                  ROUNDS, MIN_S, PY_ROUNDS, LOAD_ROUNDS, SIM_ROUNDS, SWEEP_ROUNDS))
+    L.append("| time per part | %s |" % ", ".join("%s %.0f s" % kv for kv in getattr(R, "spent", {}).items()))
     L.append("")
     L.append("The machine has 2 cores shared with other jobs, so every figure is the median over rounds "
              "with [min–max]; measurements of ours and theirs alternate within each round so that "
@@ -607,18 +608,26 @@ def main():
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
     lb = loadavg()
     t0 = time.time()
+    spent = {}
+
+    def timed(part, f, *a):
+        t = time.time()
+        f(*a)
+        spent[part] = spent.get(part, 0.0) + time.time() - t
+
     for rnd in range(ROUNDS):
         print("round %d/%d: evaluation" % (rnd + 1, ROUNDS), flush=True)
-        measure_eval(R, rnd)
+        timed("evaluation", measure_eval, R, rnd)
         if rnd < LOAD_ROUNDS:
             print("round %d/%d: FCL load" % (rnd + 1, ROUNDS), flush=True)
-            measure_load(R, rnd)
+            timed("FCL load", measure_load, R, rnd)
         if rnd < max(SIM_ROUNDS, SWEEP_ROUNDS):
             print("round %d/%d: biped" % (rnd + 1, ROUNDS), flush=True)
-            measure_biped(R, rnd)
+            timed("biped", measure_biped, R, rnd)
     print("instruction counts (callgrind)", flush=True)
-    measure_callgrind(R)
-    measure_callgrind_load(R)
+    timed("callgrind", measure_callgrind, R)
+    timed("callgrind", measure_callgrind_load, R)
+    R.spent = spent
     report(R, results, started, lb, loadavg(), time.time() - t0)
     print("wrote %s" % results)
 
