@@ -323,6 +323,11 @@ impl Evaluator {
 
     fn clamp_inputs(&mut self) {
         for (ci, x) in self.engine.inner.inputs.iter().zip(&mut self.inputs) {
+            if !ci.enabled && !x.is_finite() {
+                // A disabled input is not checked, but it may still feed a term
+                // parameter or a weight: keep NaN out of the engine.
+                *x = 0.0;
+            }
             if let Some((lo, hi)) = ci.lock {
                 *x = x.clamp(lo, hi);
             }
@@ -380,7 +385,7 @@ impl Evaluator {
             if !b.enabled {
                 continue;
             }
-            if let Some(f) = &b.flat {
+            let leftover: &[usize] = if let Some((f, rest)) = &b.flat {
                 if b.and == TNorm::Min {
                     run_flat::<true>(
                         f,
@@ -404,8 +409,10 @@ impl Evaluator {
                         &mut self.acts,
                     );
                 }
-                continue;
-            }
+                rest
+            } else {
+                &[]
+            };
             let mut fire = |ri: usize, rule: &CRule| {
                 let mut d = match &rule.antecedent {
                     Antecedent::Conj(lits) => conj(b.and, lits, ctx.deg),
@@ -432,6 +439,12 @@ impl Evaluator {
                     }
                 }
             };
+            if b.flat.is_some() {
+                for &ri in leftover {
+                    fire(ri, &b.rules[ri]);
+                }
+                continue;
+            }
             for g in b.groups.iter() {
                 if ctx.deg[g.term] == 0.0 {
                     continue;

@@ -455,7 +455,9 @@ proptest! {
     #[test]
     fn flat_and_tree_rule_paths_agree(x in -1.2..1.2f64, y in -1.2..1.2f64, z in -1.2..1.2f64,
                                       t in prop::sample::select(TNorm::ALL.to_vec())) {
-        for def in [pd(), grid3()] {
+        for (def, scale) in [(pd(), 1.0), (grid3(), 1.0), (tipper(), 4.0)] {
+            // The tipper mixes flat conjunctions with an OR rule (general path).
+            let (x, y, z) = if scale == 1.0 { (x, y, z) } else { ((x + 1.25) * scale, (y + 1.25) * scale, (z + 1.25) * scale) };
             let mut def = def;
             def.rule_blocks[0].and = t;
             def.rule_blocks[0].or = t.dual();
@@ -473,4 +475,21 @@ proptest! {
             }
         }
     }
+}
+
+#[test]
+fn disabled_input_may_be_nan_but_never_leaks_it() {
+    let mut d = one_rule(tri_out());
+    d.inputs.push(InputVariable::new("w", 0.0, 1.0));
+    d.inputs[1].enabled = false;
+    d.rule_blocks[0].rules[0].weight = "w".into();
+    let engine = d.build().unwrap();
+    let mut ev = engine.evaluator();
+    let mut y = [0.0];
+    ev.evaluate(&[0.9, f64::NAN], &mut y).unwrap();
+    // The weight reads 0: no rule is active, so the output is the (absent) default.
+    assert_eq!(ev.rule_degree(0, 0), 0.0);
+    assert!(y[0].is_nan());
+    // An enabled input with NaN is still an error.
+    assert!(ev.evaluate(&[f64::NAN, 0.5], &mut y).is_err());
 }
