@@ -246,7 +246,8 @@ pub fn compute_terms(model: &Model, data: &mut Data, q: &[f64; NQ], qd: &[f64; N
 /// C·q̈ = −Ċq̇ − 2α·C·q̇ − β²·c.
 ///
 /// # Errors
-/// [`Error::NonFinite`] for NaN/∞ inputs, [`Error::MassMatrixSingular`] when M is not
+/// [`Error::NonFinite`] for NaN/∞ inputs (or outputs overflowing from extreme finite
+/// ones), [`Error::MassMatrixSingular`] when M is not
 /// positive definite (e.g. I_f = 0), [`Error::ConstraintSingular`] when C·M⁻¹·Cᵀ is
 /// ill-conditioned (e.g. straight parallel legs with l = 0). On error the outputs λ and q̈
 /// are left unspecified but finite.
@@ -325,6 +326,13 @@ pub fn constrained_dynamics(
     );
     for i in 0..NQ {
         data.qdd[i] = data.rhs[(i, 2)];
+    }
+    // Finite but huge inputs (e.g. |q̇| ~ 1e160) can still overflow; never hand out NaN.
+    if !(data.qdd.iter().chain(&data.lambda).all(|v| v.is_finite())) {
+        return Err(Error::NonFinite {
+            what: "qdd (overflow from extreme inputs)",
+            values: data.qdd,
+        });
     }
     Ok(())
 }

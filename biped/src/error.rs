@@ -44,10 +44,11 @@ pub enum Error {
         /// Why it was rejected (includes the value).
         reason: String,
     },
-    /// An input vector of a dynamics evaluation contains NaN or ±∞.
+    /// An input vector of a dynamics evaluation contains NaN or ±∞ (or its result
+    /// overflowed).
     #[error("non-finite input `{what}` to the dynamics: {values:?}")]
     NonFinite {
-        /// Which input (`q`, `qd`, `tau`, `external force`).
+        /// Which vector (`q`, `qd`, `tau`, or the overflowing `qdd`).
         what: &'static str,
         /// The offending vector.
         values: [f64; 6],

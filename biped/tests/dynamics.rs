@@ -478,6 +478,18 @@ fn non_finite_inputs_are_rejected() {
     )
     .expect_err("NaN");
     assert!(matches!(err, Error::NonFinite { what: "q", .. }));
+    // Finite but absurd rates overflow inside the evaluation: an error, not NaN.
+    let q = model.desired_posture();
+    let err = constrained_dynamics(
+        &model,
+        &mut data,
+        &q,
+        &[1e200; NQ],
+        &[0.0; NQ],
+        Stabilisation::None,
+    )
+    .expect_err("overflow");
+    assert!(matches!(err, Error::NonFinite { .. }), "{err}");
 }
 
 #[test]
