@@ -564,6 +564,20 @@ mod tests {
     }
 
     #[test]
+    fn shipped_files_are_lint_clean() {
+        // Unused terms, uncovered ranges, rules that never fire: none in the shipped files.
+        for (name, text) in [
+            ("llc", BUILTIN_LLC),
+            ("llc-swapped", BUILTIN_LLC_SWAPPED),
+            ("hlc", BUILTIN_HLC),
+        ] {
+            let doc = fcl_parser::load_str(text, &fcl_parser::Options::default()).expect("parses");
+            let shown: Vec<_> = doc.warnings.iter().map(|w| w.message.clone()).collect();
+            assert!(shown.is_empty(), "{name}: {shown:?}");
+        }
+    }
+
+    #[test]
     fn llc_saturates_at_exactly_tmax_and_is_odd() {
         let mut ev = llc_eval(BUILTIN_LLC);
         let mut max = 0.0f64;

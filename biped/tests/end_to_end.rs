@@ -225,3 +225,35 @@ fn a_small_sweep_writes_csv_and_plots() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The full as-written run (12 s) against its column of the target table. About 3 s at
+/// opt-level 1: `cargo test -p biped --test end_to_end -- --ignored`.
+#[test]
+#[ignore = "12 s simulated; run with --ignored"]
+fn as_written_scenario_meets_its_targets() {
+    let sc = Scenario::load(&root().join("scenarios/paper.toml")).expect("loads");
+    let opts = RunOptions::default();
+    let run = Prepared::new(&sc, "as-written", &opts)
+        .expect("prepares")
+        .run(&opts)
+        .expect("runs");
+    let s = &run.summary;
+    let near = |v: Option<f64>, target: f64| {
+        let v = v.expect("marker reached");
+        assert!((v - target).abs() <= 0.1 * target, "{v} vs target {target}");
+    };
+    near(Some(s.shares_t0.hip), 0.23);
+    near(s.t_hip_share_zero, 0.64);
+    near(s.t_first_full_zero, 6.1);
+    near(s.t_within_5deg, 9.5);
+    assert_eq!(
+        s.joints_saturating, 0,
+        "peak torques {:?}",
+        s.peak_abs_torque
+    );
+    assert!(
+        s.max_constraint_norm < 1e-9,
+        "max |c| = {:e}",
+        s.max_constraint_norm
+    );
+}
