@@ -716,6 +716,57 @@ fn cell_pieces(
             *p = if max_acc { p.max(d) } else { *p + d };
         }
     }
+    cell_loop(o, cells, s, sink);
+}
+
+/// Defuzzifies an output whose per-term degrees were folded by the rules (MAX
+/// accumulation, one activation operator, precomputed cells); `None` when all are 0.
+pub(crate) fn defuzzify_direct(
+    o: &OutputView<'_>,
+    degrees: &[f64],
+    act: TNorm,
+    s: &mut Scratch,
+) -> Option<f64> {
+    let cells = o.cells?;
+    let n = o.terms.len();
+    let clip = act == TNorm::Min;
+    let mut any = false;
+    for (((&d, mf), m), p) in degrees
+        .iter()
+        .zip(o.terms)
+        .zip(&mut s.slot_min[..n])
+        .zip(&mut s.slot_prod[..n])
+    {
+        any |= d > 0.0;
+        (*m, *p) = if d <= 0.0 {
+            (0.0, 0.0)
+        } else if clip && d < mf.height {
+            (d, 0.0)
+        } else if clip {
+            // A clip at or above the height changes nothing.
+            (0.0, 1.0)
+        } else {
+            (0.0, d)
+        };
+    }
+    if !any {
+        return None;
+    }
+    let centroid = o.defuzzifier == Defuzzifier::Centroid;
+    let mut pieces = std::mem::take(&mut s.pieces);
+    let mut sink = Sink::new(&mut pieces, !centroid);
+    cell_loop(o, cells, s, &mut sink);
+    let v = if centroid {
+        sink.centroid()
+    } else {
+        from_pieces(o.defuzzifier, sink.pieces)
+    };
+    s.pieces = pieces;
+    v.map(|v| v.clamp(o.lo, o.hi))
+}
+
+/// The cells' pieces for the per-term degrees in `s.slot_min` and `s.slot_prod`.
+fn cell_loop(o: &OutputView<'_>, cells: &Cells, s: &mut Scratch, sink: &mut Sink<'_>) {
     let mode = Mode::of(o.accumulation);
     let mut buf = [Src::ZERO; SMALL];
     for c in cells.cells.iter() {

@@ -212,6 +212,11 @@ pub(crate) struct FlatConcl {
     pub weight: f64,
     /// Index of the subconclusion in its rule.
     pub index: u32,
+    /// Global index of the output term (into the flattened output terms).
+    pub gterm: u32,
+    /// The output is [`COutput::direct`]: fold the degree into its term degree instead of
+    /// recording an activation.
+    pub direct: bool,
 }
 
 /// The flat form of the block's plain rules, and the indices of the other rules.
@@ -288,6 +293,9 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
                 term: c.term as u32,
                 weight: x,
                 index: ci as u32,
+                // Set once the outputs' plans are known.
+                gterm: 0,
+                direct: false,
             });
         }
         frules.push(FlatRule {
@@ -316,6 +324,32 @@ pub(crate) struct CInput {
     /// Offset of the first term in the flattened input terms.
     pub term_start: usize,
     pub n_terms: usize,
+    /// Per term, a closed interval outside which its degree is exactly 0 (infinite for
+    /// shapes that are not piecewise linear and for terms with variable parameters), so
+    /// that fuzzification evaluates only the terms that can be non-zero.
+    pub support: Box<[(f64, f64)]>,
+}
+
+/// A closed interval outside which piecewise-linear vertices (flat continuation) are 0.
+fn support_of(v: &[(f64, f64)]) -> (f64, f64) {
+    let (Some(first), Some(last)) = (v.first(), v.last()) else {
+        // No vertices: an invalid term, 0 everywhere.
+        return (f64::INFINITY, f64::NEG_INFINITY);
+    };
+    let lo = if first.1 > 0.0 {
+        f64::NEG_INFINITY
+    } else {
+        // The last vertex of the leading run of zeros.
+        let k = v.iter().take_while(|p| p.1 <= 0.0).count();
+        v[k - 1].0
+    };
+    let hi = if last.1 > 0.0 {
+        f64::INFINITY
+    } else {
+        let k = v.iter().rev().take_while(|p| p.1 <= 0.0).count();
+        v[v.len() - k].0
+    };
+    (lo, hi)
 }
 
 /// How an output's accumulated set is defuzzified.
@@ -348,6 +382,12 @@ pub(crate) struct COutput {
     pub variable_terms: bool,
     /// Precomputed cells for the fast exact path.
     pub cells: Option<Cells>,
+    /// Cells exist, accumulation is MAX and every block concluding this output uses the
+    /// activation `direct_act`: rules fold their degrees straight into the per-term
+    /// degrees (`max(act(a, μ), act(b, μ)) = act(max(a, b), μ)`), and the defuzzifier
+    /// reads those, with no activation list.
+    pub direct: bool,
+    pub direct_act: TNorm,
 }
 
 /// A parameter slot of a term bound to an input variable.
@@ -578,11 +618,23 @@ impl Compiler {
             }
             let term_start = self.in_terms.len();
             self.terms(&v.name, &v.terms, false, &input_index)?;
+            let mut verts = Vec::new();
+            let support = (term_start..self.in_terms.len())
+                .map(|g| {
+                    let bound = self.bindings.iter().any(|b| !b.output && b.term == g);
+                    if bound || !self.in_terms[g].write_vertices(&mut verts) {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    } else {
+                        support_of(&verts)
+                    }
+                })
+                .collect();
             inputs.push(CInput {
                 lock: if v.lock_range { range } else { None },
                 enabled: v.enabled,
                 term_start,
                 n_terms: v.terms.len(),
+                support,
             });
         }
 
@@ -661,6 +713,8 @@ impl Compiler {
                 n_conclusions: 0,
                 variable_terms,
                 cells: None,
+                direct: false,
+                direct_act: TNorm::Min,
             });
         }
 
@@ -818,6 +872,21 @@ impl Compiler {
                         })
                         .collect();
                     out.cells = Some(Cells::new(&verts, lo, hi));
+                }
+            }
+            if out.cells.is_some() && out.accumulation == SNorm::Max {
+                if let [a] = acts[o][..] {
+                    out.direct = true;
+                    out.direct_act = a;
+                }
+            }
+        }
+        for b in &mut blocks {
+            if let Some((f, _)) = &mut b.flat {
+                for c in f.concls.iter_mut() {
+                    let o = &outputs[c.output as usize];
+                    c.gterm = (o.term_start + c.term as usize) as u32;
+                    c.direct = o.direct;
                 }
             }
         }

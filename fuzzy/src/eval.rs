@@ -1,6 +1,6 @@
 //! Evaluation: [`Evaluator`] holds the scratch memory and NC state for one engine.
 
-use crate::defuzzify::{defuzzify, Act, OutputView, Scratch};
+use crate::defuzzify::{defuzzify, defuzzify_direct, Act, OutputView, Scratch};
 use crate::engine::{
     Antecedent, CExpr, CRule, Engine, Flat, InputId, Lit, OutputId, TermId, Weight, NO_TERM,
 };
@@ -271,6 +271,17 @@ impl Evaluator {
         let e = &*self.engine.inner;
         let o = &e.outputs[output.0];
         let terms = &self.out_terms[o.term_start..o.term_start + o.n_terms];
+        if o.direct {
+            // Degrees were folded per term (see `COutput::direct`).
+            let deg = &self.out_deg[o.term_start..o.term_start + o.n_terms];
+            return deg
+                .iter()
+                .zip(terms)
+                .filter(|(&d, _)| d > 0.0)
+                .fold(0.0, |acc, (&d, mf)| {
+                    acc.max(o.direct_act.apply(d, mf.eval(x)))
+                });
+        }
         let sum = o.accumulation.is_sum();
         let mut acc = 0.0;
         for a in &self.acts[output.0] {
@@ -364,8 +375,8 @@ impl Evaluator {
             let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
             let deg = &mut self.in_deg[ci.term_start..ci.term_start + ci.n_terms];
             if ci.enabled {
-                for (d, mf) in deg.iter_mut().zip(terms) {
-                    *d = mf.eval(x);
+                for ((d, mf), &(lo, hi)) in deg.iter_mut().zip(terms).zip(ci.support.iter()) {
+                    *d = if lo <= x && x <= hi { mf.eval(x) } else { 0.0 };
                 }
             } else {
                 deg.fill(0.0);
@@ -374,6 +385,7 @@ impl Evaluator {
 
         // Rules.
         self.rule_deg.fill(0.0);
+        self.out_deg.fill(0.0);
         for a in &mut self.acts {
             a.clear();
         }
@@ -396,6 +408,7 @@ impl Evaluator {
                         ctx.deg,
                         &mut self.rule_deg,
                         &mut self.acts,
+                        &mut self.out_deg,
                     );
                 } else {
                     run_flat::<false>(
@@ -407,6 +420,7 @@ impl Evaluator {
                         ctx.deg,
                         &mut self.rule_deg,
                         &mut self.acts,
+                        &mut self.out_deg,
                     );
                 }
                 rest
@@ -462,7 +476,6 @@ impl Evaluator {
         for (oi, o) in e.outputs.iter().enumerate() {
             let acts = &self.acts[oi];
             let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
-            od.fill(0.0);
             let fold = if o.accumulation == SNorm::NormalizedSum {
                 SNorm::BoundedSum
             } else {
@@ -502,7 +515,16 @@ impl Evaluator {
                     cells: o.cells.as_ref(),
                     blocks: &e.blocks,
                 };
-                defuzzify(&view, acts, &mut self.scratch)
+                if o.direct {
+                    defuzzify_direct(
+                        &view,
+                        &self.out_deg[o.term_start..o.term_start + o.n_terms],
+                        o.direct_act,
+                        &mut self.scratch,
+                    )
+                } else {
+                    defuzzify(&view, acts, &mut self.scratch)
+                }
             };
             let v = match value {
                 Some(v) => {
@@ -532,6 +554,7 @@ fn run_flat<const MIN: bool>(
     deg: &[f64],
     rule_deg: &mut [f64],
     acts: &mut [Vec<Act>],
+    out_deg: &mut [f64],
 ) {
     let t = |a: f64, b: f64| if MIN { a.min(b) } else { and.apply(a, b) };
     for g in f.groups.iter() {
@@ -562,7 +585,10 @@ fn run_flat<const MIN: bool>(
                 if d > 0.0 {
                     for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
                         let w = d * c.weight;
-                        if w > 0.0 {
+                        if c.direct {
+                            let o = &mut out_deg[c.gterm as usize];
+                            *o = o.max(w);
+                        } else if w > 0.0 {
                             acts[c.output as usize].push(Act {
                                 term: c.term,
                                 act,
