@@ -2,7 +2,7 @@
 # Side-by-side comparison: ours vs fuzzylite 6.0, pyfuzzylite and scikit-fuzzy, the FCL
 # importers, and the biped simulation. Writes benches/compare/RESULTS.md.
 #
-#   benches/compare/run.sh            # full run, about 10 minutes on 2 cores
+#   benches/compare/run.sh            # full run, about 7 minutes of measuring on 2 cores
 #   ROUNDS=3 PY_ROUNDS=1 benches/compare/run.sh   # quicker, noisier
 #
 # Steps: install what is missing (Debian: fuzzylite libfuzzylite-dev g++ valgrind; PyPI:
