@@ -98,12 +98,39 @@ impl Document {
             Some(n) => self
                 .blocks
                 .iter()
-                .find(|b| b.def.name.eq_ignore_ascii_case(n)),
+                .find(|b| b.def().name.eq_ignore_ascii_case(n)),
         };
-        found.map(|b| &b.def).ok_or_else(|| Error::NoSuchBlock {
+        found
+            .map(LoweredBlock::def)
+            .ok_or_else(|| self.no_such_block(name))
+    }
+
+    /// The validated engine of the block called `name` (case-insensitive), or of the first
+    /// block for `None`: ready to evaluate, without building it again.
+    ///
+    /// # Errors
+    /// [`Error::NoSuchBlock`] when no block has that name.
+    pub fn engine(&self, name: Option<&str>) -> Result<&fuzzy::Engine, Error> {
+        self.position(name)
+            .map(|i| &self.blocks[i].engine)
+            .ok_or_else(|| self.no_such_block(name))
+    }
+
+    fn position(&self, name: Option<&str>) -> Option<usize> {
+        match name {
+            None => (!self.blocks.is_empty()).then_some(0),
+            Some(n) => self
+                .blocks
+                .iter()
+                .position(|b| b.def().name.eq_ignore_ascii_case(n)),
+        }
+    }
+
+    fn no_such_block(&self, name: Option<&str>) -> Error {
+        Error::NoSuchBlock {
             name: name.unwrap_or("").to_string(),
-            available: self.blocks.iter().map(|b| b.def.name.clone()).collect(),
-        })
+            available: self.blocks.iter().map(|b| b.def().name.clone()).collect(),
+        }
     }
 }
 
@@ -177,12 +204,22 @@ pub fn load_bytes(bytes: &[u8], opts: &Options) -> Result<Document, Error> {
 /// # Errors
 /// As [`load_str`].
 pub fn parse(src: &str) -> Result<EngineDef, Error> {
-    let doc = load_str(
+    parse_engine(src).map(fuzzy::Engine::into_def)
+}
+
+/// Reads the first function block of FCL text (tolerant, no lints) as a ready engine: the
+/// shortest path from text to evaluation (the engine validated while loading is returned).
+///
+/// # Errors
+/// As [`load_str`].
+pub fn parse_engine(src: &str) -> Result<fuzzy::Engine, Error> {
+    let mut doc = load_str(
         src,
         &Options {
             lints: false,
             ..Options::default()
         },
     )?;
-    doc.block(None).cloned()
+    let i = doc.position(None).ok_or_else(|| doc.no_such_block(None))?;
+    Ok(doc.blocks.swap_remove(i).engine)
 }

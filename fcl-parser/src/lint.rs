@@ -20,7 +20,7 @@ const SAMPLES: usize = 400;
 
 /// Appends the lints of one lowered block to `out`.
 pub fn lint(b: &LoweredBlock, _file: &File, out: &mut Vec<Diagnostic>) {
-    let def = &b.def;
+    let def = b.def();
     unused(b, out);
     duplicates(b, out);
     let rules: usize = def.rule_blocks.iter().map(|r| r.rules.len()).sum();
@@ -32,10 +32,8 @@ pub fn lint(b: &LoweredBlock, _file: &File, out: &mut Vec<Diagnostic>) {
         .iter()
         .any(|v| v.range.is_none() && used.contains_key(&(v.name.clone(), None)));
     if rules <= EVAL_LINT_MAX_RULES && !unsampled {
-        if let Ok(engine) = fuzzy::Engine::new(def.clone()) {
-            coverage(b, &engine, out);
-            no_rule_fires(b, &engine, out);
-        }
+        coverage(b, &b.engine, out);
+        no_rule_fires(b, &b.engine, out);
     }
 }
 
@@ -113,7 +111,7 @@ fn used_set(def: &EngineDef) -> HashMap<(String, Option<String>), ()> {
 }
 
 fn unused(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
-    let def = &b.def;
+    let def = b.def();
     let used = used_set(def);
     let vars = def
         .inputs
@@ -154,16 +152,16 @@ fn unused(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
 fn duplicates(b: &LoweredBlock, out: &mut Vec<Diagnostic>) {
     // antecedent (as text) → (block, rule) of its first occurrence
     let mut seen: HashMap<String, (usize, usize)> = HashMap::new();
-    for (bi, blk) in b.def.rule_blocks.iter().enumerate() {
+    for (bi, blk) in b.def().rule_blocks.iter().enumerate() {
         for (ri, r) in blk.rules.iter().enumerate() {
             let key = format!("{:?}", r.antecedent);
             let Some(&(pb, pr)) = seen.get(&key) else {
                 seen.insert(key, (bi, ri));
                 continue;
             };
-            let prev = &b.def.rule_blocks[pb].rules[pr];
-            let span = b.spans.rules.get(&(bi, ri)).copied().unwrap_or_default();
-            let prev_span = b.spans.rules.get(&(pb, pr)).copied().unwrap_or_default();
+            let prev = &b.def().rule_blocks[pb].rules[pr];
+            let span = rule_span(b, bi, ri);
+            let prev_span = rule_span(b, pb, pr);
             if prev.conclusions == r.conclusions && prev.weight == r.weight {
                 out.push(
                     Diagnostic::warning(span, "duplicate rule")
@@ -195,7 +193,7 @@ fn mid(r: Option<(f64, f64)>) -> f64 {
 }
 
 fn coverage(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnostic>) {
-    let def = &b.def;
+    let def = b.def();
     let base: Vec<f64> = def.inputs.iter().map(|v| mid(v.range)).collect();
     let mut outs = vec![0.0; def.outputs.len()];
     for (i, v) in def.inputs.iter().enumerate() {
@@ -269,7 +267,7 @@ fn peak(engine: &fuzzy::Engine, def: &EngineDef, i: usize, term: usize) -> Optio
 }
 
 fn no_rule_fires(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnostic>) {
-    let def = &b.def;
+    let def = b.def();
     let used: Vec<usize> = (0..def.inputs.len())
         .filter(|&i| !def.inputs[i].terms.is_empty() && def.inputs[i].range.is_some())
         .collect();
@@ -347,4 +345,13 @@ fn no_rule_fires(b: &LoweredBlock, engine: &fuzzy::Engine, out: &mut Vec<Diagnos
         }
         out.push(d);
     }
+}
+
+fn rule_span(b: &LoweredBlock, block: usize, rule: usize) -> crate::Span {
+    b.spans
+        .rules
+        .get(block)
+        .and_then(|r| r.get(rule))
+        .copied()
+        .unwrap_or_default()
 }

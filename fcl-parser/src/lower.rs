@@ -2,6 +2,8 @@
 //! every semantic error of a file reported with its span (not just the first).
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+use std::rc::Rc;
 
 use fuzzy::{
     Conclusion, Defuzzifier, EngineDef, Expr, Hedge, InputVariable, OutputVariable, Param, Rule,
@@ -16,8 +18,9 @@ use crate::Dialect;
 /// One lowered function block.
 #[derive(Debug, Clone)]
 pub struct LoweredBlock {
-    /// The engine definition.
-    pub def: EngineDef,
+    /// The validated engine (its [`fuzzy::Engine::def`] is the definition read): loading
+    /// builds it once to run the engine's own checks, so callers need not build it again.
+    pub engine: fuzzy::Engine,
     /// The `FUNCTION_BLOCK` keyword.
     pub span: Span,
     /// Where each input/output/term/rule was declared, for later diagnostics (lints).
@@ -31,8 +34,8 @@ pub struct SpanMap {
     pub vars: HashMap<String, Span>,
     /// (variable, term) → term declaration.
     pub terms: HashMap<(String, String), Span>,
-    /// (block index, rule index) → rule.
-    pub rules: HashMap<(usize, usize), Span>,
+    /// `rules[block][rule]`: the rule (a vector: one entry per rule of a large file).
+    pub rules: Vec<Vec<Span>>,
     /// Block index → RULEBLOCK keyword.
     pub blocks: HashMap<usize, Span>,
 }
@@ -48,35 +51,98 @@ enum SymKind {
 #[derive(Debug, Clone)]
 struct Sym {
     kind: SymKind,
-    name: String,
+    /// The declared spelling (shared: a lookup per identifier in the rules must not allocate).
+    name: Rc<str>,
     span: Span,
+}
+
+/// FxHash (rustc's hasher): the symbol tables are probed once per identifier of every rule,
+/// and SipHash's DoS resistance buys nothing for names from the file being read.
+#[derive(Default, Clone, Copy)]
+struct Fx(u64);
+
+impl Hasher for Fx {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_u8(&mut self, b: u8) {
+        self.write(&[b]);
+    }
+    fn write_usize(&mut self, n: usize) {
+        self.0 = (self.0.rotate_left(5) ^ n as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<Fx>>;
+
+/// Runs `f` on the ASCII-lowercase form of `name` without allocating for ordinary lengths.
+fn with_lower<R>(name: &str, f: impl FnOnce(&str) -> R) -> R {
+    if !name.bytes().any(|b| b.is_ascii_uppercase()) {
+        return f(name);
+    }
+    let mut buf = [0u8; 64];
+    if name.len() <= buf.len() {
+        let out = &mut buf[..name.len()];
+        out.copy_from_slice(name.as_bytes());
+        out.make_ascii_lowercase();
+        // lowercasing ASCII bytes keeps UTF-8 valid
+        if let Ok(s) = std::str::from_utf8(out) {
+            return f(s);
+        }
+    }
+    f(&name.to_ascii_lowercase())
+}
+
+/// `name` lowercased, borrowed when it already is.
+fn lower_key(name: &str) -> std::borrow::Cow<'_, str> {
+    if name.bytes().any(|b| b.is_ascii_uppercase()) {
+        name.to_ascii_lowercase().into()
+    } else {
+        name.into()
+    }
 }
 
 struct Cx<'a> {
     diags: &'a mut Vec<Diagnostic>,
-    syms: HashMap<String, Sym>,
+    /// lowercase name → symbol
+    syms: FxMap<String, Sym>,
     /// lowercase name → spellings already warned about
     spellings: HashMap<String, Vec<String>>,
     dialect: Dialect,
-    /// variable name → its terms, filled before the rules are lowered
-    terms: HashMap<String, Vec<TermDef>>,
+    /// input index → its term names, filled before the rules are lowered
+    in_terms: Vec<Vec<String>>,
+    /// output index → its term names
+    out_terms: Vec<Vec<String>>,
     /// (variable, lowercase term) whose declaration had errors: no follow-up errors for them
     broken: std::collections::HashSet<(String, String)>,
 }
 
 impl Cx<'_> {
-    fn find_term(&self, var: &str, t: &Ident) -> Option<String> {
-        self.terms.get(var).and_then(|ts| term_of(ts.iter(), t))
+    fn terms_of(&self, kind: &SymKind) -> &[String] {
+        let v = match *kind {
+            SymKind::Input(i) => self.in_terms.get(i),
+            SymKind::Output(i) => self.out_terms.get(i),
+            SymKind::Const(_) => None,
+        };
+        v.map_or(&[], Vec::as_slice)
     }
-    fn first_term(&self, var: &str) -> Option<String> {
-        self.terms
-            .get(var)
-            .and_then(|ts| ts.first().map(|d| d.name.clone()))
+    fn find_term(&self, kind: &SymKind, t: &Ident) -> Option<&str> {
+        self.terms_of(kind)
+            .iter()
+            .find(|d| d.eq_ignore_ascii_case(&t.name))
+            .map(String::as_str)
     }
-    fn term_list(&self, var: &str) -> String {
-        self.terms.get(var).map_or("none".to_string(), |ts| {
-            list(ts.iter().map(|d| d.name.as_str()))
-        })
+    fn term_list(&self, kind: &SymKind) -> String {
+        let ts = self.terms_of(kind);
+        if ts.is_empty() {
+            return "none".to_string();
+        }
+        list(ts.iter().map(String::as_str))
     }
 }
 
@@ -86,8 +152,10 @@ impl Cx<'_> {
     }
 
     fn lookup(&mut self, id: &Ident) -> Option<Sym> {
-        let sym = self.syms.get(&id.name.to_ascii_lowercase())?.clone();
-        self.check_spelling(id, &sym.name, sym.span);
+        let sym = with_lower(&id.name, |k| self.syms.get(k).cloned())?;
+        if *sym.name != *id.name {
+            self.check_spelling(id, &sym.name, sym.span);
+        }
         Some(sym)
     }
 
@@ -116,7 +184,7 @@ impl Cx<'_> {
             .syms
             .values()
             .filter(|s| pred(&s.kind))
-            .map(|s| (&s.span, s.name.as_str()))
+            .map(|s| (&s.span, &*s.name))
             .collect();
         v.sort();
         list(v.into_iter().map(|(_, n)| n))
@@ -168,10 +236,11 @@ fn lower_block(
     let first_error = diags.iter().filter(|d| d.is_error()).count();
     let mut cx = Cx {
         diags,
-        syms: HashMap::new(),
+        syms: FxMap::default(),
         spellings: HashMap::new(),
         dialect,
-        terms: HashMap::new(),
+        in_terms: Vec::new(),
+        out_terms: Vec::new(),
         broken: Default::default(),
     };
     let mut spans = SpanMap::default();
@@ -231,7 +300,7 @@ fn lower_block(
                     key,
                     Sym {
                         kind,
-                        name: n.name.clone(),
+                        name: n.name.as_str().into(),
                         span: n.span,
                     },
                 );
@@ -263,7 +332,7 @@ fn lower_block(
             n.name.to_ascii_lowercase(),
             Sym {
                 kind: SymKind::Input(inputs.len() - 1),
-                name: n.name.clone(),
+                name: n.name.as_str().into(),
                 span: n.span,
             },
         );
@@ -552,12 +621,14 @@ fn lower_block(
     }
 
     // 3. rule blocks
-    for v in &inputs {
-        cx.terms.insert(v.name.clone(), v.terms.clone());
-    }
-    for v in &outputs {
-        cx.terms.insert(v.name.clone(), v.terms.clone());
-    }
+    cx.in_terms = inputs
+        .iter()
+        .map(|v| v.terms.iter().map(|t| t.name.clone()).collect())
+        .collect();
+    cx.out_terms = outputs
+        .iter()
+        .map(|v| v.terms.iter().map(|t| t.name.clone()).collect())
+        .collect();
     let mut blocks: Vec<RuleBlock> = Vec::new();
     let mut block_names: HashMap<String, Span> = HashMap::new();
     for item in &fb.items {
@@ -579,7 +650,9 @@ fn lower_block(
         let mut and: Option<(TNorm, Span)> = None;
         let mut or: Option<(SNorm, Span)> = None;
         let mut last_is_and = true;
-        let mut labels: HashMap<String, Span> = HashMap::new();
+        // labels are mostly numbers: the key borrows them unless they need lowercasing
+        let mut labels: FxMap<std::borrow::Cow<'_, str>, Span> = FxMap::default();
+        spans.rules.push(Vec::new());
         for it in &rb.items {
             let alg = match it {
                 RuleBlockItem::And(a, _) => Some((a, "AND", IEC_AND)),
@@ -624,7 +697,7 @@ fn lower_block(
                 RuleBlockItem::Enabled(e, _) => block.enabled = *e,
                 RuleBlockItem::Rule(r) => {
                     if let Some(l) = &r.label {
-                        if let Some(prev) = labels.insert(l.name.to_ascii_lowercase(), l.span) {
+                        if let Some(prev) = labels.insert(lower_key(&l.name), l.span) {
                             cx.err(
                                 Diagnostic::error(
                                     l.span,
@@ -635,7 +708,7 @@ fn lower_block(
                         }
                     }
                     if let Some(rule) = lower_rule(&mut cx, r) {
-                        spans.rules.insert((bi, block.rules.len()), r.span);
+                        spans.rules[bi].push(r.span);
                         block.rules.push(rule);
                     }
                 }
@@ -764,15 +837,24 @@ fn lower_block(
         return None;
     }
     // the engine's own checks (shape constraints, defuzzifier/term compatibility, ranges)
-    if let Err(e) = fuzzy::Engine::new(def.clone()) {
-        cx.diags.push(engine_error(&e, &spans, fb.keyword));
-        return None;
+    match fuzzy::Engine::new(def) {
+        Ok(engine) => Some(LoweredBlock {
+            engine,
+            span: fb.keyword,
+            spans,
+        }),
+        Err(e) => {
+            cx.diags.push(engine_error(&e, &spans, fb.keyword));
+            None
+        }
     }
-    Some(LoweredBlock {
-        def,
-        span: fb.keyword,
-        spans,
-    })
+}
+
+impl LoweredBlock {
+    /// The engine definition.
+    pub fn def(&self) -> &EngineDef {
+        self.engine.def()
+    }
 }
 
 fn uses_connective(c: &Cond) -> bool {
@@ -804,7 +886,11 @@ pub fn engine_error(e: &fuzzy::Error, spans: &SpanMap, fallback: Span) -> Diagno
         | E::InvalidWeight { loc, .. }
         | E::UnknownWeight { loc, .. }
         | E::EmptyConclusion { loc }
-        | E::ExpressionTooDeep { loc, .. } => spans.rules.get(&(loc.block, loc.rule)).copied(),
+        | E::ExpressionTooDeep { loc, .. } => spans
+            .rules
+            .get(loc.block)
+            .and_then(|b| b.get(loc.rule))
+            .copied(),
         E::MismatchedNorms { block, .. } => spans.blocks.get(block).copied(),
         _ => None,
     };
@@ -865,7 +951,7 @@ fn param(cx: &mut Cx<'_>, v: &Value, what: &str) -> Option<Param> {
                 kind: SymKind::Input(_),
                 name,
                 ..
-            }) => Some(Param::Input(name)),
+            }) => Some(Param::Input(name.to_string())),
             Some(Sym {
                 kind: SymKind::Output(_),
                 span,
@@ -1222,20 +1308,20 @@ fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
     })
 }
 
-fn term_of<'t>(terms: impl Iterator<Item = &'t TermDef>, t: &Ident) -> Option<String> {
-    let v: Vec<&TermDef> = terms.collect();
-    v.iter()
-        .find(|d| d.name.eq_ignore_ascii_case(&t.name))
-        .map(|d| d.name.clone())
-}
-
 fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
     match &c.kind {
         CondKind::And(v) | CondKind::Or(v) => {
             let is_and = matches!(c.kind, CondKind::And(_));
-            let parts: Vec<Option<Expr>> = v.iter().map(|x| cond(cx, x)).collect();
-            let parts: Vec<Expr> = parts.into_iter().collect::<Option<Vec<_>>>()?;
-            Some(fold(parts, is_and))
+            // every part is lowered (all errors reported) before giving up
+            let mut parts = Vec::with_capacity(v.len());
+            let mut ok = true;
+            for x in v {
+                match cond(cx, x) {
+                    Some(e) => parts.push(e),
+                    None => ok = false,
+                }
+            }
+            ok.then(|| fold(parts, is_and))
         }
         CondKind::Not(x) => Some(Expr::Not(Box::new(cond(cx, x)?))),
         CondKind::Var(id) => match cx.lookup(id) {
@@ -1243,7 +1329,7 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
                 kind: SymKind::Input(_),
                 name,
                 ..
-            }) => Some(Expr::Var(name)),
+            }) => Some(Expr::Var(name.to_string())),
             other => {
                 let mut d =
                     Diagnostic::error(id.span, format!("`{}` is not an input variable", id.name))
@@ -1284,32 +1370,31 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
 }
 
 fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Option<Expr> {
-    let found = cx.find_term(&sym.name, term);
-    let first = cx.first_term(&sym.name);
     let mut hs = Vec::new();
     for h in hedges {
         hs.push(hedge(cx, h)?);
     }
-    let term_name = match found {
+    let term_name = match cx.find_term(&sym.kind, term) {
         Some(n) => {
+            let n = n.to_string();
             if n != term.name {
                 cx.check_spelling(term, &n, term.span);
             }
             n
         }
         // fuzzylite: `x is any` has no term
-        None if term.is("any") && first.is_some() => {
+        None if term.is("any") && !cx.terms_of(&sym.kind).is_empty() => {
             hs.push(Hedge::Any);
-            first.unwrap_or_default()
+            cx.terms_of(&sym.kind)[0].clone()
         }
         None if cx
             .broken
-            .contains(&(sym.name.clone(), term.name.to_ascii_lowercase())) =>
+            .contains(&(sym.name.to_string(), term.name.to_ascii_lowercase())) =>
         {
             return None
         }
         None => {
-            let names = cx.term_list(&sym.name);
+            let names = cx.term_list(&sym.kind);
             cx.err(
                 Diagnostic::error(
                     term.span,
@@ -1327,7 +1412,7 @@ fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Opt
         hs.remove(0);
     }
     Some(Expr::Is {
-        var: sym.name.clone(),
+        var: sym.name.to_string(),
         hedges: hs,
         term: term_name,
         negated,
@@ -1394,16 +1479,16 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         );
         return None;
     };
-    let found = cx.find_term(&sym.name, term);
+    let found = cx.find_term(&sym.kind, term).map(str::to_string);
     if found.is_none()
         && cx
             .broken
-            .contains(&(sym.name.clone(), term.name.to_ascii_lowercase()))
+            .contains(&(sym.name.to_string(), term.name.to_ascii_lowercase()))
     {
         return None;
     }
     let Some(tn) = found else {
-        let names = cx.term_list(&sym.name);
+        let names = cx.term_list(&sym.kind);
         cx.err(
             Diagnostic::error(
                 term.span,
@@ -1427,7 +1512,7 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         None => Param::Value(1.0),
     };
     Some(Conclusion {
-        var: sym.name,
+        var: sym.name.to_string(),
         hedges: hs,
         term: tn,
         weight,

@@ -232,7 +232,7 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
         };
         // writer round trip for every block
         for b in &doc.blocks {
-            let text = fcl_parser::write(&b.def);
+            let text = fcl_parser::write(b.def());
             match fcl_parser::load_str(
                 &text,
                 &Options {
@@ -241,14 +241,14 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
                 },
             ) {
                 Ok(d2) => {
-                    if d2.blocks[0].def != b.def {
+                    if d2.blocks[0].def() != b.def() {
                         failures.push(format!(
                             "{}: parse(write(e)) != e for block `{}`\n{text}",
                             f.display(),
-                            b.def.name
+                            b.def().name
                         ));
                     }
-                    if fcl_parser::write(&d2.blocks[0].def) != text {
+                    if fcl_parser::write(d2.blocks[0].def()) != text {
                         failures.push(format!("{}: write is not a fixed point", f.display()));
                     }
                 }
@@ -262,7 +262,7 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
         let gp = f.with_extension("grid");
         if !gp.exists() {
             if bless() {
-                let engine = fuzzy::Engine::new(doc.blocks[0].def.clone()).expect("engine");
+                let engine = doc.blocks[0].engine.clone();
                 bless_grid(&engine, &gp);
             } else {
                 failures.push(format!("{}: no grid (BLESS=1 creates one)", f.display()));

@@ -78,7 +78,7 @@ fn a_hundred_thousand_term_condition_loads_and_evaluates() {
     let src =
         format!("{HEAD}RULE 1 : IF {cond} THEN y IS hi;\nRULE 2 : IF x IS b THEN y IS lo;\n{TAIL}");
     let doc = load_str(&src, &opts()).expect("loads");
-    let engine = fuzzy::Engine::new(doc.blocks[0].def.clone()).expect("engine");
+    let engine = doc.blocks[0].engine.clone();
     let mut ev = engine.evaluator();
     let mut out = [0.0];
     ev.evaluate(&[0.25], &mut out).expect("evaluates");
@@ -98,7 +98,7 @@ fn jfuzzylogic_dialect_groups_and_or_left_to_right() {
             },
         )
         .expect("loads");
-        let engine = fuzzy::Engine::new(doc.blocks[0].def.clone()).expect("engine");
+        let engine = doc.blocks[0].engine.clone();
         let mut ev = engine.evaluator();
         let mut out = [0.0];
         ev.evaluate(&[0.25], &mut out).expect("evaluates");
@@ -139,5 +139,5 @@ fn a_one_megabyte_rule_block_loads() {
     }
     src.push_str(TAIL);
     let doc = load_str(&src, &opts()).expect("loads");
-    assert_eq!(doc.blocks[0].def.rule_blocks[0].rules.len(), n);
+    assert_eq!(doc.blocks[0].def().rule_blocks[0].rules.len(), n);
 }

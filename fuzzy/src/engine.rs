@@ -440,6 +440,15 @@ impl Engine {
         &self.inner.def
     }
 
+    /// The definition this engine was built from, by value: moved out when this is the
+    /// only handle to the engine (no clone of a large rule base), cloned otherwise.
+    pub fn into_def(self) -> EngineDef {
+        match Arc::try_unwrap(self.inner) {
+            Ok(inner) => inner.def,
+            Err(shared) => shared.def.clone(),
+        }
+    }
+
     /// A new evaluator with fresh scratch memory and NC state.
     pub fn evaluator(&self) -> Evaluator {
         Evaluator::new(self.clone())

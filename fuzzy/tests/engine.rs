@@ -493,3 +493,15 @@ fn disabled_input_may_be_nan_but_never_leaks_it() {
     // An enabled input with NaN is still an error.
     assert!(ev.evaluate(&[f64::NAN, 0.5], &mut y).is_err());
 }
+
+#[test]
+fn into_def_returns_the_definition_whether_or_not_the_engine_is_shared() {
+    let def = tipper();
+    let engine = Engine::new(def.clone()).unwrap();
+    // shared: an evaluator holds another handle, so the definition is cloned
+    let ev = engine.evaluator();
+    assert_eq!(engine.clone().into_def(), def);
+    drop(ev);
+    // sole handle: moved out
+    assert_eq!(engine.into_def(), def);
+}

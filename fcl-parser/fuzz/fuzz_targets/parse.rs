@@ -17,9 +17,9 @@ fuzz_target!(|data: &[u8]| {
         match fcl_parser::load_bytes(data, &opts) {
             Ok(doc) => {
                 for b in &doc.blocks {
-                    let text = fcl_parser::write(&b.def);
+                    let text = fcl_parser::write(b.def());
                     let back = fcl_parser::parse(&text).expect("written FCL reads back");
-                    assert_eq!(back, b.def, "round trip");
+                    assert_eq!(&back, b.def(), "round trip");
                 }
             }
             Err(e) => {

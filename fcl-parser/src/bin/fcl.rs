@@ -215,8 +215,7 @@ fn load(path: &Path, dialect: Dialect, lints: bool, warnings: bool) -> Res<Docum
 
 fn engine_for(path: &Path, dialect: Dialect, block: Option<&str>) -> Res<Engine> {
     let doc = load(path, dialect, false, false)?;
-    let def: EngineDef = doc.block(block)?.clone();
-    Ok(Engine::new(def)?)
+    Ok(doc.engine(block)?.clone())
 }
 
 fn check(files: &[PathBuf], dialect: Dialect, lints: bool) -> Res<()> {
@@ -450,7 +449,7 @@ fn write_atomic(path: &Path, data: &[u8]) -> Res<()> {
 
 fn fmt(path: &Path, dialect: Dialect, write: bool) -> Res<()> {
     let doc = load(path, dialect, false, false)?;
-    let text = fcl_parser::write::write_all(doc.blocks.iter().map(|b| &b.def));
+    let text = fcl_parser::write::write_all(doc.blocks.iter().map(|b| b.def()));
     if write {
         write_atomic(path, text.as_bytes())
     } else {

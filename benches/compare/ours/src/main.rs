@@ -167,8 +167,7 @@ fn engine_from_json_text(text: &str, path: &Path) -> Result<Engine> {
 /// Never inlined: `driver.py` counts its instructions with callgrind by this name.
 #[inline(never)]
 fn engine_from_fcl_text(text: &str) -> Result<Engine> {
-    let def = fcl_parser::parse(text).map_err(|e| Error::Fcl(e.to_string()))?;
-    Ok(Engine::new(def)?)
+    fcl_parser::parse_engine(text).map_err(|e| Error::Fcl(e.to_string()))
 }
 
 fn load_engine(path: &Path) -> Result<Engine> {
