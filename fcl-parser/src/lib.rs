@@ -141,7 +141,7 @@ const MAX_LEN: usize = u32::MAX as usize - 1;
 ///
 /// # Errors
 /// The lexical errors, or the first syntax error.
-pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File, Vec<Diagnostic>> {
+pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File<'_>, Vec<Diagnostic>> {
     if src.len() > MAX_LEN {
         return Err(vec![Diagnostic::error(
             Span::new(0, 0),

@@ -165,8 +165,8 @@ impl Cx<'_> {
                 .spellings
                 .entry(declared.to_ascii_lowercase())
                 .or_default();
-            if !seen.contains(&id.name) {
-                seen.push(id.name.clone());
+            if !seen.iter().any(|s| s == id.name) {
+                seen.push(id.name.to_string());
                 self.diags.push(
                     Diagnostic::warning(
                         id.span,
@@ -276,12 +276,12 @@ fn lower_block(
                 }
                 let kind = match sec.kind {
                     VarKind::Input => {
-                        inputs.push(InputVariable::unbounded(n.name.clone()));
+                        inputs.push(InputVariable::unbounded(n.name));
                         input_ranges.push(d.range.clone());
                         SymKind::Input(inputs.len() - 1)
                     }
                     VarKind::Output => {
-                        let mut o = OutputVariable::new(n.name.clone(), 0.0, 1.0);
+                        let mut o = OutputVariable::new(n.name, 0.0, 1.0);
                         o.range = None;
                         outputs.push(o);
                         output_ranges.push(d.range.clone());
@@ -295,12 +295,12 @@ fn lower_block(
                         }
                     },
                 };
-                spans.vars.insert(n.name.clone(), n.span);
+                spans.vars.insert(n.name.to_string(), n.span);
                 cx.syms.insert(
                     key,
                     Sym {
                         kind,
-                        name: n.name.as_str().into(),
+                        name: n.name.into(),
                         span: n.span,
                     },
                 );
@@ -325,14 +325,14 @@ fn lower_block(
             .with_label("it becomes an engine input, set at each evaluation")
             .with_note_at(decl, "declared here"),
         );
-        inputs.push(InputVariable::unbounded(n.name.clone()));
+        inputs.push(InputVariable::unbounded(n.name));
         input_ranges.push(None);
-        spans.vars.insert(n.name.clone(), n.span);
+        spans.vars.insert(n.name.to_string(), n.span);
         cx.syms.insert(
             n.name.to_ascii_lowercase(),
             Sym {
                 kind: SymKind::Input(inputs.len() - 1),
-                name: n.name.as_str().into(),
+                name: n.name.into(),
                 span: n.span,
             },
         );
@@ -636,7 +636,10 @@ fn lower_block(
             continue;
         };
         let bi = blocks.len();
-        let name = rb.name.as_ref().map_or(String::new(), |n| n.name.clone());
+        let name = rb
+            .name
+            .as_ref()
+            .map_or(String::new(), |n| n.name.to_string());
         if let Some(n) = &rb.name {
             if let Some(prev) = block_names.insert(n.name.to_ascii_lowercase(), n.span) {
                 cx.err(
@@ -828,7 +831,10 @@ fn lower_block(
     }
 
     let def = EngineDef {
-        name: fb.name.as_ref().map_or(String::new(), |n| n.name.clone()),
+        name: fb
+            .name
+            .as_ref()
+            .map_or(String::new(), |n| n.name.to_string()),
         inputs,
         outputs,
         rule_blocks: blocks,
@@ -1009,9 +1015,9 @@ fn lower_term(
     };
     spans
         .terms
-        .insert((var.to_string(), t.name.name.clone()), t.span);
+        .insert((var.to_string(), t.name.name.to_string()), t.span);
     Some(TermDef {
-        name: t.name.name.clone(),
+        name: t.name.name.to_string(),
         shape,
         height,
     })
@@ -1269,7 +1275,7 @@ fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl) -> Option<Rule> {
         return None;
     }
     Some(Rule {
-        label: r.label.as_ref().map(|l| l.name.clone()),
+        label: r.label.as_ref().map(|l| l.name.to_string()),
         antecedent,
         conclusions,
         weight,

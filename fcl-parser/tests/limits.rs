@@ -113,7 +113,7 @@ fn jfuzzylogic_dialect_groups_and_or_left_to_right() {
     assert!(matches!(rule_cond(&iec), fcl_parser::ast::CondKind::Or(_)));
 }
 
-fn rule_cond(f: &fcl_parser::ast::File) -> &fcl_parser::ast::CondKind {
+fn rule_cond<'a, 's>(f: &'a fcl_parser::ast::File<'s>) -> &'a fcl_parser::ast::CondKind<'s> {
     use fcl_parser::ast::{FbItem, RuleBlockItem};
     for it in &f.blocks[0].items {
         if let FbItem::RuleBlock(rb) = it {

@@ -12,16 +12,17 @@ use crate::Dialect;
 
 /// The parser's input: the remaining tokens, the source they came from and the dialect.
 #[derive(Debug, Clone, Copy)]
-pub struct Tokens<'a> {
+pub struct Tokens<'t, 's> {
     /// Remaining tokens; the last one is always `Eof`.
-    pub toks: &'a [Token],
-    /// The whole source text (for identifier spellings).
-    pub src: &'a str,
+    pub toks: &'t [Token],
+    /// The whole source text (for identifier spellings; the syntax tree borrows from it,
+    /// not from the tokens, so it outlives them).
+    pub src: &'s str,
     /// Which dialect is being parsed.
     pub dialect: Dialect,
 }
 
-impl<'a> Tokens<'a> {
+impl<'t, 's> Tokens<'t, 's> {
     /// The next token (the `Eof` token at the end).
     pub fn peek(&self) -> Token {
         self.toks.first().copied().unwrap_or(Token {
@@ -39,12 +40,12 @@ impl<'a> Tokens<'a> {
     }
 
     /// The text of a token.
-    pub fn text(&self, t: Token) -> &'a str {
+    pub fn text(&self, t: Token) -> &'s str {
         self.src.get(t.span.start()..t.span.end()).unwrap_or("")
     }
 
     /// The remaining input after the next token.
-    pub fn advance(self) -> Tokens<'a> {
+    pub fn advance(self) -> Tokens<'t, 's> {
         self.take_from(1.min(self.toks.len()))
     }
 
@@ -67,9 +68,9 @@ pub fn describe(t: Token, text: &str) -> String {
     }
 }
 
-impl<'a> Input for Tokens<'a> {
-    type Item = &'a Token;
-    type Iter = std::slice::Iter<'a, Token>;
+impl<'t> Input for Tokens<'t, '_> {
+    type Item = &'t Token;
+    type Iter = std::slice::Iter<'t, Token>;
     type IterIndices = Enumerate<Self::Iter>;
 
     fn input_len(&self) -> usize {
@@ -129,7 +130,7 @@ pub struct PErr {
 
 impl PErr {
     /// "expected `what`" at the next token of `i`.
-    pub fn expected(i: &Tokens<'_>, what: &'static str) -> PErr {
+    pub fn expected(i: &Tokens<'_, '_>, what: &'static str) -> PErr {
         PErr {
             span: i.peek().span,
             expected: vec![what],
@@ -174,8 +175,8 @@ impl PErr {
     }
 }
 
-impl<'a> ParseError<Tokens<'a>> for PErr {
-    fn from_error_kind(input: Tokens<'a>, _kind: ErrorKind) -> Self {
+impl<'t, 's> ParseError<Tokens<'t, 's>> for PErr {
+    fn from_error_kind(input: Tokens<'t, 's>, _kind: ErrorKind) -> Self {
         PErr {
             span: input.peek().span,
             expected: Vec::new(),
@@ -185,7 +186,7 @@ impl<'a> ParseError<Tokens<'a>> for PErr {
         }
     }
 
-    fn append(_input: Tokens<'a>, _kind: ErrorKind, other: Self) -> Self {
+    fn append(_input: Tokens<'t, 's>, _kind: ErrorKind, other: Self) -> Self {
         other
     }
 

@@ -19,7 +19,7 @@ use crate::lex::{Token, TokenKind};
 use crate::span::Span;
 use crate::Dialect;
 
-type R<'a, T> = IResult<Tokens<'a>, T, PErr>;
+type R<'t, 's, T> = IResult<Tokens<'t, 's>, T, PErr>;
 
 /// Maximum nesting depth of parentheses and NOT in a condition (Data Check List item).
 pub const MAX_DEPTH: usize = 256;
@@ -72,6 +72,18 @@ pub const HEDGES: &[&str] = &["not", "very", "somewhat", "extremely", "seldom", 
 
 /// Whether `word` is reserved in `dialect`.
 pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
+    // called for every identifier: words longer than any keyword (most names in a large
+    // rule base) or starting with a letter no keyword starts with are rejected at once
+    const LONGEST: usize = 18; // END_FUNCTION_BLOCK
+    let Some(&first) = word.as_bytes().first() else {
+        return false;
+    };
+    if word.len() > LONGEST && dialect != Dialect::Strict {
+        return false;
+    }
+    if dialect != Dialect::Strict && !b"ADEFILMNORTVW".contains(&first.to_ascii_uppercase()) {
+        return false;
+    }
     KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(word))
         || (dialect == Dialect::Strict
             && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
@@ -81,7 +93,11 @@ pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
 ///
 /// # Errors
 /// The first syntax error, as a diagnostic with what was expected and notes.
-pub fn parse_tokens(toks: &[Token], src: &str, dialect: Dialect) -> Result<File, Diagnostic> {
+pub fn parse_tokens<'s>(
+    toks: &[Token],
+    src: &'s str,
+    dialect: Dialect,
+) -> Result<File<'s>, Diagnostic> {
     let i = Tokens { toks, src, dialect };
     match file(i) {
         Ok((_, f)) => Ok(f),
@@ -106,12 +122,12 @@ fn fail<T>(e: PErr) -> Result<T, Err<PErr>> {
     Err(Err::Failure(e))
 }
 
-fn strict(i: &Tokens<'_>) -> bool {
+fn strict(i: &Tokens<'_, '_>) -> bool {
     i.dialect == Dialect::Strict
 }
 
 /// In the strict dialect, rejects an extension at `span`.
-fn extension(i: &Tokens<'_>, span: Span, what: &str) -> Result<(), Err<PErr>> {
+fn extension(i: &Tokens<'_, '_>, span: Span, what: &str) -> Result<(), Err<PErr>> {
     if strict(i) {
         fail(PErr::custom(
             span,
@@ -124,14 +140,14 @@ fn extension(i: &Tokens<'_>, span: Span, what: &str) -> Result<(), Err<PErr>> {
     }
 }
 
-fn is_kw(i: &Tokens<'_>, k: &str) -> bool {
+fn is_kw(i: &Tokens<'_, '_>, k: &str) -> bool {
     let t = i.peek();
     t.kind == TokenKind::Ident && i.text(t).eq_ignore_ascii_case(k)
 }
 
 /// A keyword, case-insensitively.
-fn kw<'a>(k: &'static str) -> impl Fn(Tokens<'a>) -> R<'a, Span> {
-    move |i: Tokens<'a>| {
+fn kw<'t, 's>(k: &'static str) -> impl Fn(Tokens<'t, 's>) -> R<'t, 's, Span> {
+    move |i: Tokens<'t, 's>| {
         if is_kw(&i, k) {
             Ok((i.advance(), i.peek().span))
         } else {
@@ -140,8 +156,11 @@ fn kw<'a>(k: &'static str) -> impl Fn(Tokens<'a>) -> R<'a, Span> {
     }
 }
 
-fn punct<'a>(kind: TokenKind, name: &'static str) -> impl Fn(Tokens<'a>) -> R<'a, Span> {
-    move |i: Tokens<'a>| {
+fn punct<'t, 's>(
+    kind: TokenKind,
+    name: &'static str,
+) -> impl Fn(Tokens<'t, 's>) -> R<'t, 's, Span> {
+    move |i: Tokens<'t, 's>| {
         if i.peek().kind == kind {
             Ok((i.advance(), i.peek().span))
         } else {
@@ -150,24 +169,24 @@ fn punct<'a>(kind: TokenKind, name: &'static str) -> impl Fn(Tokens<'a>) -> R<'a
     }
 }
 
-fn semi(i: Tokens<'_>) -> R<'_, Span> {
+fn semi<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Span> {
     punct(TokenKind::Semi, "`;`")(i)
 }
-fn colon(i: Tokens<'_>) -> R<'_, Span> {
+fn colon<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Span> {
     punct(TokenKind::Colon, "`:`")(i)
 }
-fn assign(i: Tokens<'_>) -> R<'_, Span> {
+fn assign<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Span> {
     punct(TokenKind::Assign, "`:=`")(i)
 }
 
 /// A word token, keyword or not (for algorithm names after `:`).
-fn word(i: Tokens<'_>) -> R<'_, Ident> {
+fn word<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Ident<'s>> {
     let t = i.peek();
     if t.kind == TokenKind::Ident {
         Ok((
             i.advance(),
             Ident {
-                name: i.text(t).to_string(),
+                name: i.text(t),
                 span: t.span,
             },
         ))
@@ -177,7 +196,7 @@ fn word(i: Tokens<'_>) -> R<'_, Ident> {
 }
 
 /// An identifier that is not a reserved word.
-fn ident(i: Tokens<'_>) -> R<'_, Ident> {
+fn ident<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Ident<'s>> {
     let t = i.peek();
     if t.kind == TokenKind::Ident {
         let text = i.text(t);
@@ -197,7 +216,7 @@ fn ident(i: Tokens<'_>) -> R<'_, Ident> {
             return Ok((
                 i.advance(),
                 Ident {
-                    name: text.to_string(),
+                    name: text,
                     span: t.span,
                 },
             ));
@@ -211,7 +230,7 @@ fn ident(i: Tokens<'_>) -> R<'_, Ident> {
 }
 
 /// A signed number, or `nan`/`inf` (tolerant dialects).
-fn number(i: Tokens<'_>) -> R<'_, (f64, Span)> {
+fn number<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, (f64, Span)> {
     let start = i.peek().span;
     let (neg, j) = match i.peek().kind {
         TokenKind::Minus => (true, i.advance()),
@@ -244,7 +263,7 @@ fn number(i: Tokens<'_>) -> R<'_, (f64, Span)> {
 }
 
 /// A number or a variable.
-fn value(i: Tokens<'_>) -> R<'_, Value> {
+fn value<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Value<'s>> {
     alt((
         |i| number(i).map(|(r, (v, s))| (r, Value::Number(v, s))),
         |i| ident(i).map(|(r, id)| (r, Value::Var(id))),
@@ -258,18 +277,18 @@ fn value(i: Tokens<'_>) -> R<'_, Value> {
     })
 }
 
-fn span_from(start: Span, rest: &Tokens<'_>, prev: Span) -> Span {
+fn span_from(start: Span, rest: &Tokens<'_, '_>, prev: Span) -> Span {
     let _ = rest;
     start.to(prev)
 }
 
 /// Parses items until `end`; on an unknown item the error lists `expected` and `end`.
-fn items<'a, T>(
-    mut i: Tokens<'a>,
+fn items<'t, 's, T>(
+    mut i: Tokens<'t, 's>,
     end: &'static str,
     expected: &[&'static str],
-    mut item: impl FnMut(Tokens<'a>) -> R<'a, T>,
-) -> R<'a, (Vec<T>, Span)> {
+    mut item: impl FnMut(Tokens<'t, 's>) -> R<'t, 's, T>,
+) -> R<'t, 's, (Vec<T>, Span)> {
     let mut out = Vec::new();
     loop {
         if is_kw(&i, end) {
@@ -310,7 +329,7 @@ fn items<'a, T>(
 /// Adds "block still open" notes to errors at a block boundary or end of file.
 fn in_block<T>(
     r: Result<T, Err<PErr>>,
-    i: &Tokens<'_>,
+    i: &Tokens<'_, '_>,
     what: String,
     opened: Span,
 ) -> Result<T, Err<PErr>> {
@@ -353,7 +372,7 @@ fn in_block<T>(
     })
 }
 
-fn file(i: Tokens<'_>) -> R<'_, File> {
+fn file<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, File<'s>> {
     let mut blocks = Vec::new();
     let mut i = i;
     loop {
@@ -385,7 +404,7 @@ fn file(i: Tokens<'_>) -> R<'_, File> {
     }
 }
 
-fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
+fn function_block<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, FunctionBlock<'s>> {
     let (i, kwsp) = kw("FUNCTION_BLOCK")(i)?;
     let (mut i, mut name) = opt(ident).parse(i)?;
     if name.is_none() {
@@ -402,8 +421,8 @@ fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
         {
             break;
         }
-        n.name = format!("{}-{}", n.name, i.text(next));
         n.span = n.span.to(next.span);
+        n.name = i.src.get(n.span.start()..n.span.end()).unwrap_or(n.name);
         i = i.advance().advance();
     }
     let what = match &name {
@@ -436,7 +455,7 @@ fn function_block(i: Tokens<'_>) -> R<'_, FunctionBlock> {
     ))
 }
 
-fn fb_item(i: Tokens<'_>) -> R<'_, FbItem> {
+fn fb_item<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, FbItem<'s>> {
     alt((
         |i| var_section(i, "VAR_INPUT", VarKind::Input),
         |i| var_section(i, "VAR_OUTPUT", VarKind::Output),
@@ -449,7 +468,7 @@ fn fb_item(i: Tokens<'_>) -> R<'_, FbItem> {
     .parse(i)
 }
 
-fn options(i: Tokens<'_>) -> R<'_, FbItem> {
+fn options<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, FbItem<'s>> {
     let (j, start) = alt((kw("OPTIONS"), kw("OPTION"))).parse(i)?;
     let plural = is_kw(&i, "OPTIONS");
     let end = if plural { "END_OPTIONS" } else { "END_OPTION" };
@@ -471,7 +490,7 @@ fn options(i: Tokens<'_>) -> R<'_, FbItem> {
     }
 }
 
-fn var_section<'a>(i: Tokens<'a>, k: &'static str, kind: VarKind) -> R<'a, FbItem> {
+fn var_section<'t, 's>(i: Tokens<'t, 's>, k: &'static str, kind: VarKind) -> R<'t, 's, FbItem<'s>> {
     let (i, start) = kw(k)(i)?;
     let r = items(i, "END_VAR", &["variable declaration"], var_decl);
     let (i, (decls, end)) = in_block(r, &i, format!("the {k} section"), start)?;
@@ -485,7 +504,7 @@ fn var_section<'a>(i: Tokens<'a>, k: &'static str, kind: VarKind) -> R<'a, FbIte
     ))
 }
 
-fn var_decl(i: Tokens<'_>) -> R<'_, VarDecl> {
+fn var_decl<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, VarDecl<'s>> {
     let start = i.peek().span;
     let (mut i, first) = ident(i)?;
     let mut names = vec![first];
@@ -527,7 +546,7 @@ fn var_decl(i: Tokens<'_>) -> R<'_, VarDecl> {
     ))
 }
 
-fn range(i: Tokens<'_>) -> R<'_, RangeDecl> {
+fn range<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, RangeDecl<'s>> {
     let (i, start) = kw("RANGE")(i)?;
     let (i, _) = cut(assign).parse(i)?;
     let (i, _) = cut(punct(TokenKind::LParen, "`(`")).parse(i)?;
@@ -546,7 +565,7 @@ fn range(i: Tokens<'_>) -> R<'_, RangeDecl> {
     ))
 }
 
-fn algorithm_item<'a>(i: Tokens<'a>, k: &'static str) -> R<'a, (Ident, Span)> {
+fn algorithm_item<'t, 's>(i: Tokens<'t, 's>, k: &'static str) -> R<'t, 's, (Ident<'s>, Span)> {
     let (i, start) = kw(k)(i)?;
     let (i, _) = cut(colon).parse(i)?;
     let (i, alg) = cut(word).parse(i).map_err(|e| {
@@ -559,7 +578,7 @@ fn algorithm_item<'a>(i: Tokens<'a>, k: &'static str) -> R<'a, (Ident, Span)> {
     Ok((i, (alg, start.to(end))))
 }
 
-fn enabled(i: Tokens<'_>) -> R<'_, (bool, Span)> {
+fn enabled<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, (bool, Span)> {
     let (i, start) = kw("ENABLED")(i)?;
     extension(&i, start, "ENABLED")?;
     let (i, _) = cut(colon).parse(i)?;
@@ -572,7 +591,7 @@ fn enabled(i: Tokens<'_>) -> R<'_, (bool, Span)> {
     Ok((i, (v, start.to(end))))
 }
 
-fn term(i: Tokens<'_>) -> R<'_, TermDecl> {
+fn term<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, TermDecl<'s>> {
     let (i, start) = kw("TERM")(i)?;
     let (i, name) = cut(ident).parse(i)?;
     let (i, _) = cut(assign).parse(i)?;
@@ -622,7 +641,7 @@ pub const SHAPES: &[&str] = &[
     "Function",
 ];
 
-fn point(i: Tokens<'_>) -> R<'_, Point> {
+fn point<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Point<'s>> {
     let (i, start) = punct(TokenKind::LParen, "`(`")(i)?;
     let (i, x) = cut(value).parse(i)?;
     let (i, _) = cut(punct(TokenKind::Comma, "`,`")).parse(i)?;
@@ -638,7 +657,7 @@ fn point(i: Tokens<'_>) -> R<'_, Point> {
     ))
 }
 
-fn points(i: Tokens<'_>) -> R<'_, Vec<Point>> {
+fn points<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Vec<Point<'s>>> {
     let (mut i, first) = point(i)?;
     let mut pts = vec![first];
     loop {
@@ -656,7 +675,7 @@ fn points(i: Tokens<'_>) -> R<'_, Vec<Point>> {
     }
 }
 
-fn membership(i: Tokens<'_>) -> R<'_, Membership> {
+fn membership<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Membership<'s>> {
     let t = i.peek();
     match t.kind {
         TokenKind::LParen => {
@@ -665,7 +684,7 @@ fn membership(i: Tokens<'_>) -> R<'_, Membership> {
         }
         TokenKind::Ident if SHAPES.iter().any(|s| s.eq_ignore_ascii_case(i.text(t))) => {
             let name = Ident {
-                name: i.text(t).to_string(),
+                name: i.text(t),
                 span: t.span,
             };
             extension(&i, t.span, &format!("the term shape `{}`", name.name))?;
@@ -678,11 +697,7 @@ fn membership(i: Tokens<'_>) -> R<'_, Membership> {
                     j = j.advance();
                 }
                 let span = first.to(last);
-                let text = i
-                    .src
-                    .get(span.start()..span.end())
-                    .unwrap_or("")
-                    .to_string();
+                let text = i.src.get(span.start()..span.end()).unwrap_or("");
                 return Ok((j, Membership::Function { text, span }));
             }
             let mut args = Vec::new();
@@ -722,7 +737,7 @@ fn membership(i: Tokens<'_>) -> R<'_, Membership> {
     }
 }
 
-fn var_block_item(i: Tokens<'_>, output: bool) -> R<'_, VarItem> {
+fn var_block_item<'t, 's>(i: Tokens<'t, 's>, output: bool) -> R<'t, 's, VarItem<'s>> {
     if is_kw(&i, "TERM") {
         return term(i).map(|(r, t)| (r, VarItem::Term(t)));
     }
@@ -752,7 +767,7 @@ fn var_block_item(i: Tokens<'_>, output: bool) -> R<'_, VarItem> {
     Err(Err::Error(PErr::expected(&i, "item")))
 }
 
-fn default(i: Tokens<'_>) -> R<'_, DefaultDecl> {
+fn default<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, DefaultDecl<'s>> {
     let (i, start) = kw("DEFAULT")(i)?;
     let (i, _) = cut(assign).parse(i)?;
     if is_kw(&i, "NC") {
@@ -791,7 +806,7 @@ fn default(i: Tokens<'_>) -> R<'_, DefaultDecl> {
     ))
 }
 
-fn lock(i: Tokens<'_>) -> R<'_, VarItem> {
+fn lock<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, VarItem<'s>> {
     let (i, start) = kw("LOCK")(i)?;
     extension(&i, start, "LOCK")?;
     let (i, _) = cut(colon).parse(i)?;
@@ -806,7 +821,7 @@ fn lock(i: Tokens<'_>) -> R<'_, VarItem> {
     Ok((i, VarItem::Lock(v, start.to(end))))
 }
 
-fn fuzzify(i: Tokens<'_>) -> R<'_, FuzzifyBlock> {
+fn fuzzify<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, FuzzifyBlock<'s>> {
     let (i, start) = kw("FUZZIFY")(i)?;
     let (i, var) = cut(ident).parse(i)?;
     let exp: &[&str] = if strict(&i) {
@@ -826,7 +841,7 @@ fn fuzzify(i: Tokens<'_>) -> R<'_, FuzzifyBlock> {
     ))
 }
 
-fn defuzzify(i: Tokens<'_>) -> R<'_, DefuzzifyBlock> {
+fn defuzzify<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, DefuzzifyBlock<'s>> {
     let (i, start) = kw("DEFUZZIFY")(i)?;
     let (i, var) = cut(ident).parse(i)?;
     let r = items(
@@ -846,7 +861,7 @@ fn defuzzify(i: Tokens<'_>) -> R<'_, DefuzzifyBlock> {
     ))
 }
 
-fn rule_block(i: Tokens<'_>) -> R<'_, RuleBlockDecl> {
+fn rule_block<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, RuleBlockDecl<'s>> {
     let (i, start) = kw("RULEBLOCK")(i)?;
     let (i, name) = opt(ident).parse(i)?;
     if name.is_none() {
@@ -874,7 +889,7 @@ fn rule_block(i: Tokens<'_>) -> R<'_, RuleBlockDecl> {
     ))
 }
 
-fn rule_block_item(i: Tokens<'_>) -> R<'_, RuleBlockItem> {
+fn rule_block_item<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, RuleBlockItem<'s>> {
     if is_kw(&i, "RULE") {
         return rule(i).map(|(r, x)| (r, RuleBlockItem::Rule(x)));
     }
@@ -884,7 +899,7 @@ fn rule_block_item(i: Tokens<'_>) -> R<'_, RuleBlockItem> {
     for (k, f) in [
         (
             "AND",
-            RuleBlockItem::And as fn(Ident, Span) -> RuleBlockItem,
+            RuleBlockItem::And as fn(Ident<'s>, Span) -> RuleBlockItem<'s>,
         ),
         ("OR", RuleBlockItem::Or),
         ("ACT", RuleBlockItem::Act),
@@ -897,14 +912,14 @@ fn rule_block_item(i: Tokens<'_>) -> R<'_, RuleBlockItem> {
     Err(Err::Error(PErr::expected(&i, "item")))
 }
 
-fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
+fn rule<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, RuleDecl<'s>> {
     let (i, start) = kw("RULE")(i)?;
     let t = i.peek();
     let (i, label) = match t.kind {
         TokenKind::Number { integer: true, .. } => (
             i.advance(),
             Some(Ident {
-                name: i.text(t).to_string(),
+                name: i.text(t),
                 span: t.span,
             }),
         ),
@@ -913,7 +928,7 @@ fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
             (
                 i.advance(),
                 Some(Ident {
-                    name: i.text(t).to_string(),
+                    name: i.text(t),
                     span: t.span,
                 }),
             )
@@ -1009,7 +1024,7 @@ fn rule(i: Tokens<'_>) -> R<'_, RuleDecl> {
     ))
 }
 
-fn is_hedge(i: &Tokens<'_>) -> bool {
+fn is_hedge(i: &Tokens<'_, '_>) -> bool {
     let t = i.peek();
     t.kind == TokenKind::Ident && HEDGES.iter().any(|h| i.text(t).eq_ignore_ascii_case(h))
 }
@@ -1017,7 +1032,7 @@ fn is_hedge(i: &Tokens<'_>) -> bool {
 /// `[hedges] t` after `v IS`; returns (hedges, term). A hedge word followed by another
 /// word is a hedge; the last word is the term (so `x IS any` names the term or hedge `any`,
 /// which lowering resolves).
-fn hedged_term(mut i: Tokens<'_>) -> R<'_, (Vec<Ident>, Ident)> {
+fn hedged_term<'t, 's>(mut i: Tokens<'t, 's>) -> R<'t, 's, (Vec<Ident<'s>>, Ident<'s>)> {
     let mut hedges: Vec<Ident> = Vec::new();
     while is_hedge(&i)
         && i.peek2().kind == TokenKind::Ident
@@ -1026,7 +1041,7 @@ fn hedged_term(mut i: Tokens<'_>) -> R<'_, (Vec<Ident>, Ident)> {
     {
         let t = i.peek();
         let h = Ident {
-            name: i.text(t).to_string(),
+            name: i.text(t),
             span: t.span,
         };
         if !h.is("not") || !hedges.is_empty() {
@@ -1047,7 +1062,7 @@ fn hedged_term(mut i: Tokens<'_>) -> R<'_, (Vec<Ident>, Ident)> {
     Ok((i, (hedges, t)))
 }
 
-fn subconclusion(i: Tokens<'_>) -> R<'_, Subconclusion> {
+fn subconclusion<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Subconclusion<'s>> {
     let (i, var) = cut(ident).parse(i).map_err(|e| {
         e.map(|mut e| {
             e.expected = vec!["an output variable"];
@@ -1089,7 +1104,7 @@ fn depth_error(span: Span) -> Err<PErr> {
 
 /// A condition; AND binds tighter than OR, except in the jFuzzyLogic dialect, where both
 /// have equal priority and group left to right (as jFuzzyLogic's grammar does).
-fn cond(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+fn cond<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     if depth > MAX_DEPTH {
         return Err(depth_error(i.peek().span));
     }
@@ -1106,7 +1121,7 @@ fn cond(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
     Ok((i, join(parts, CondKind::Or)))
 }
 
-fn join(mut parts: Vec<Cond>, f: fn(Vec<Cond>) -> CondKind) -> Cond {
+fn join<'s>(mut parts: Vec<Cond<'s>>, f: fn(Vec<Cond<'s>>) -> CondKind<'s>) -> Cond<'s> {
     if parts.len() == 1 {
         return parts.remove(0);
     }
@@ -1117,7 +1132,7 @@ fn join(mut parts: Vec<Cond>, f: fn(Vec<Cond>) -> CondKind) -> Cond {
     }
 }
 
-fn and_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+fn and_expr<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     let (mut i, first) = not_expr(i, depth)?;
     let mut parts = vec![first];
     while is_kw(&i, "AND") {
@@ -1128,7 +1143,7 @@ fn and_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
     Ok((i, join(parts, CondKind::And)))
 }
 
-fn cond_left_to_right(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+fn cond_left_to_right<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     let (mut i, mut acc) = not_expr(i, depth)?;
     let mut nest = 0usize;
     loop {
@@ -1177,7 +1192,7 @@ fn cond_left_to_right(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
     }
 }
 
-fn not_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+fn not_expr<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     if depth > MAX_DEPTH {
         return Err(depth_error(i.peek().span));
     }
@@ -1196,7 +1211,7 @@ fn not_expr(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
     primary(i, depth)
 }
 
-fn primary(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
+fn primary<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     if i.peek().kind == TokenKind::LParen {
         let start = i.peek().span;
         let (i, mut c) = cond(i.advance(), depth + 1)?;
@@ -1235,4 +1250,31 @@ fn primary(i: Tokens<'_>, depth: usize) -> R<'_, Cond> {
             span,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_keyword_passes_the_fast_filter_in_any_case() {
+        for d in [Dialect::Strict, Dialect::Tolerant, Dialect::JFuzzyLogic] {
+            for k in KEYWORDS {
+                assert!(is_keyword(k, d), "{k} {d:?}");
+                assert!(is_keyword(&k.to_ascii_lowercase(), d), "{k} {d:?}");
+            }
+            for w in [
+                "x0",
+                "temperature",
+                "END_FUNCTION_BLOCKS",
+                "",
+                "ands",
+                "_and",
+            ] {
+                assert!(!is_keyword(w, d), "{w} {d:?}");
+            }
+        }
+        assert!(is_keyword("max", Dialect::Strict));
+        assert!(!is_keyword("max", Dialect::Tolerant));
+    }
 }
