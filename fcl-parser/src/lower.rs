@@ -134,7 +134,7 @@ impl Cx<'_> {
     fn find_term(&self, kind: &SymKind, t: &Ident) -> Option<&str> {
         self.terms_of(kind)
             .iter()
-            .find(|d| d.eq_ignore_ascii_case(&t.name))
+            .find(|d| d.eq_ignore_ascii_case(t.name))
             .map(String::as_str)
     }
     fn term_list(&self, kind: &SymKind) -> String {
@@ -152,7 +152,7 @@ impl Cx<'_> {
     }
 
     fn lookup(&mut self, id: &Ident) -> Option<Sym> {
-        let sym = with_lower(&id.name, |k| self.syms.get(k).cloned())?;
+        let sym = with_lower(id.name, |k| self.syms.get(k).cloned())?;
         if *sym.name != *id.name {
             self.check_spelling(id, &sym.name, sym.span);
         }
@@ -254,7 +254,7 @@ fn lower_block(
     for item in &fb.items {
         let FbItem::Vars(sec) = item else { continue };
         for d in &sec.decls {
-            if !type_ok(&d.ty.name) {
+            if !type_ok(d.ty.name) {
                 cx.err(
                     Diagnostic::error(d.ty.span, format!("unsupported data type `{}`", d.ty.name))
                         .with_label("fuzzy variables are numbers")
@@ -502,7 +502,7 @@ fn lower_block(
                                 ));
                             }
                             method = Some(*s);
-                            match defuzzifier(&m.name) {
+                            match defuzzifier(m.name) {
                                 Some(d) => outputs[idx].defuzzifier = d,
                                 None => cx.err(
                                     Diagnostic::error(
@@ -554,7 +554,7 @@ fn lower_block(
                         }
                         VarItem::Accu(a, _) if strict_alg(&mut cx, a, "ACCU", IEC_ACCU) => {}
                         VarItem::Accu(a, _) if a.is("NONE") => {}
-                        VarItem::Accu(a, s) => match snorm(&a.name) {
+                        VarItem::Accu(a, s) => match snorm(a.name) {
                             Some(n) => {
                                 outputs[idx].accumulation = Some(n);
                                 out_accu[idx] = Some((n, *s));
@@ -675,32 +675,32 @@ fn lower_block(
                 | RuleBlockItem::Act(a, _)
                 | RuleBlockItem::Accu(a, _)
                     if a.is("NONE") => {}
-                RuleBlockItem::And(a, s) => match tnorm(&a.name) {
+                RuleBlockItem::And(a, s) => match tnorm(a.name) {
                     Some(t) => {
                         and = Some((t, *s));
                         last_is_and = true;
                     }
                     None => cx.err(unknown_alg(a, "AND operator", TNORM_NAMES)),
                 },
-                RuleBlockItem::Or(a, s) => match snorm(&a.name) {
+                RuleBlockItem::Or(a, s) => match snorm(a.name) {
                     Some(t) => {
                         or = Some((t, *s));
                         last_is_and = false;
                     }
                     None => cx.err(unknown_alg(a, "OR operator", SNORM_NAMES)),
                 },
-                RuleBlockItem::Act(a, _) => match tnorm(&a.name) {
+                RuleBlockItem::Act(a, _) => match tnorm(a.name) {
                     Some(t) => block.activation = t,
                     None => cx.err(unknown_alg(a, "activation method", TNORM_NAMES)),
                 },
-                RuleBlockItem::Accu(a, _) => match snorm(&a.name) {
+                RuleBlockItem::Accu(a, _) => match snorm(a.name) {
                     Some(n) => block.accumulation = Some(n),
                     None => cx.err(unknown_alg(a, "accumulation method", SNORM_NAMES)),
                 },
                 RuleBlockItem::Enabled(e, _) => block.enabled = *e,
                 RuleBlockItem::Rule(r) => {
                     if let Some(l) = &r.label {
-                        if let Some(prev) = labels.insert(lower_key(&l.name), l.span) {
+                        if let Some(prev) = labels.insert(lower_key(l.name), l.span) {
                             cx.err(
                                 Diagnostic::error(
                                     l.span,
@@ -992,7 +992,7 @@ fn lower_term(
 ) -> Option<TermDef> {
     if let Some(prev) = existing
         .iter()
-        .find(|e| e.name.eq_ignore_ascii_case(&t.name.name))
+        .find(|e| e.name.eq_ignore_ascii_case(t.name.name))
     {
         let prev_span = spans
             .terms
@@ -1176,7 +1176,7 @@ fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> 
         if *exact {
             *k == name.name
         } else {
-            k.eq_ignore_ascii_case(&name.name)
+            k.eq_ignore_ascii_case(name.name)
         }
     })?;
     let n = sig.2.len();
