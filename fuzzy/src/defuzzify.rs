@@ -595,6 +595,8 @@ impl Src {
 pub(crate) struct Cells {
     cells: Box<[Cell]>,
     lines: Box<[Line]>,
+    /// No cell has more than [`SMALL`] lines.
+    small: bool,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -667,9 +669,11 @@ impl Cells {
                 });
             }
         }
+        let small = cells.iter().all(|c| (c.end - c.start) as usize <= SMALL);
         Cells {
             cells: cells.into_boxed_slice(),
             lines: lines.into_boxed_slice(),
+            small,
         }
     }
 
@@ -755,7 +759,11 @@ pub(crate) fn defuzzify_direct(
     let centroid = o.defuzzifier == Defuzzifier::Centroid;
     let mut pieces = std::mem::take(&mut s.pieces);
     let mut sink = Sink::new(&mut pieces, !centroid);
-    cell_loop(o, cells, s, &mut sink);
+    if centroid && cells.small {
+        small_cells(cells, &s.slot_min[..n], &s.slot_prod[..n], &mut sink);
+    } else {
+        cell_loop(o, cells, s, &mut sink);
+    }
     let v = if centroid {
         sink.centroid()
     } else {
@@ -763,6 +771,111 @@ pub(crate) fn defuzzify_direct(
     };
     s.pieces = pieces;
     v.map(|v| v.clamp(o.lo, o.hi))
+}
+
+/// MAX accumulation over cells of at most [`SMALL`] lines, each term either clipped
+/// (`slot_min`) or scaled (`slot_prod`), never both: every source is `min(line, cap)`
+/// with the scaling folded into the line, so a cell needs only stack arrays.
+fn small_cells(cells: &Cells, slot_min: &[f64], slot_prod: &[f64], sink: &mut Sink<'_>) {
+    // Area and moment only: a piece of zero width or height adds exactly 0, so the
+    // sink's checks are not needed.
+    let (mut area2, mut moment6) = (0.0, 0.0);
+    let mut push = |x0: f64, y0: f64, x1: f64, y1: f64| {
+        let w = x1 - x0;
+        area2 += w * (y0 + y1);
+        moment6 += w * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1));
+    };
+    let mut l = [0.0f64; SMALL];
+    let mut r = [0.0f64; SMALL];
+    let mut cap = [0.0f64; SMALL];
+    for c in cells.cells.iter() {
+        let (a, b) = (c.a, c.b);
+        let mut n = 0;
+        for line in &cells.lines[c.start as usize..c.end as usize] {
+            let t = line.term as usize;
+            let (m, p) = (slot_min[t], slot_prod[t]);
+            let (k, cp) = if m > 0.0 {
+                (1.0, m)
+            } else if p > 0.0 {
+                (p, f64::INFINITY)
+            } else {
+                continue;
+            };
+            // `cells.small` bounds the lines of a cell.
+            l[n] = line.l * k;
+            r[n] = line.r * k;
+            cap[n] = cp;
+            n += 1;
+        }
+        match n {
+            0 => {}
+            1 => {
+                let (l, r, d) = (l[0], r[0], cap[0]);
+                if (l - d) * (r - d) < 0.0 {
+                    let x = a + (d - l) / (r - l) * (b - a);
+                    push(a, l.min(d), x, d);
+                    push(x, d, b, r.min(d));
+                } else {
+                    push(a, l.min(d), b, r.min(d));
+                }
+            }
+            _ => {
+                // Parameters in (0, 1) where a line crosses its cap, sorted, then 1.
+                let mut ts = [1.0f64; SMALL + 1];
+                let mut ns = 0;
+                for i in 0..n {
+                    let (li, ri, ci) = (l[i], r[i], cap[i]);
+                    if (li - ci) * (ri - ci) < 0.0 {
+                        let t = (ci - li) / (ri - li);
+                        let mut j = ns;
+                        while j > 0 && ts[j - 1] > t {
+                            ts[j] = ts[j - 1];
+                            j -= 1;
+                        }
+                        ts[j] = t;
+                        ns += 1;
+                    }
+                }
+                ts[ns] = 1.0;
+                let w = b - a;
+                let mut ta = 0.0;
+                let mut ga = [0.0f64; SMALL];
+                let mut gb = [0.0f64; SMALL];
+                for &tb in &ts[..=ns] {
+                    if tb <= ta {
+                        continue;
+                    }
+                    for i in 0..n {
+                        let s = r[i] - l[i];
+                        ga[i] = (l[i] + s * ta).min(cap[i]);
+                        gb[i] = (l[i] + s * tb).min(cap[i]);
+                    }
+                    let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
+                    if n == 2 {
+                        let (d0, d1) = (ga[0] - ga[1], gb[0] - gb[1]);
+                        if d0 >= 0.0 && d1 >= 0.0 {
+                            push(xa, ga[0], xb, gb[0]);
+                        } else if d0 <= 0.0 && d1 <= 0.0 {
+                            push(xa, ga[1], xb, gb[1]);
+                        } else {
+                            // The lines cross inside: the higher one at `xa` first.
+                            let t = d0 / (d0 - d1);
+                            let xm = xa + t * (xb - xa);
+                            let ym = ga[0] + (gb[0] - ga[0]) * t;
+                            let (f, g) = if d0 > 0.0 { (0, 1) } else { (1, 0) };
+                            push(xa, ga[f], xm, ym);
+                            push(xm, ym, xb, gb[g]);
+                        }
+                    } else {
+                        envelope(&ga[..n], &gb[..n], xa, xb, sink);
+                    }
+                    ta = tb;
+                }
+            }
+        }
+    }
+    sink.area2 += area2;
+    sink.moment6 += moment6;
 }
 
 /// The cells' pieces for the per-term degrees in `s.slot_min` and `s.slot_prod`.
