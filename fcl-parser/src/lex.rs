@@ -71,6 +71,29 @@ const MAX_ERRORS: usize = 20;
 /// # Errors
 /// Unterminated comments, characters outside ASCII or not part of FCL, malformed numbers.
 pub fn lex(src: &str, dialect: Dialect) -> Result<Vec<Token>, Vec<Diagnostic>> {
+    lex_inner(src, dialect, &mut None)
+}
+
+/// The spans of every comment in `src` (in order), as [`lex`] recognises them.
+///
+/// # Errors
+/// As [`lex`].
+pub fn comments(src: &str, dialect: Dialect) -> Result<Vec<Span>, Vec<Diagnostic>> {
+    let mut found = Some(Vec::new());
+    lex_inner(src, dialect, &mut found)?;
+    Ok(found.unwrap_or_default())
+}
+
+fn lex_inner(
+    src: &str,
+    dialect: Dialect,
+    comments: &mut Option<Vec<Span>>,
+) -> Result<Vec<Token>, Vec<Diagnostic>> {
+    let mut note = |a: usize, z: usize| {
+        if let Some(c) = comments.as_mut() {
+            c.push(Span::new(a, z));
+        }
+    };
     let b = src.as_bytes();
     let mut toks = Vec::with_capacity(b.len() / 4 + 1);
     let mut errs = Vec::new();
@@ -97,7 +120,10 @@ pub fn lex(src: &str, dialect: Dialect) -> Result<Vec<Token>, Vec<Diagnostic>> {
         let kind = match c {
             b'(' if b.get(i + 1) == Some(&b'*') => {
                 match find(b, i + 2, b"*)") {
-                    Some(e) => i = e + 2,
+                    Some(e) => {
+                        i = e + 2;
+                        note(start, i);
+                    }
                     None => {
                         errs.push(
                             Diagnostic::error(Span::new(i, i + 2), "unterminated comment")
@@ -111,7 +137,10 @@ pub fn lex(src: &str, dialect: Dialect) -> Result<Vec<Token>, Vec<Diagnostic>> {
             }
             b'/' if b.get(i + 1) == Some(&b'*') => {
                 match find(b, i + 2, b"*/") {
-                    Some(e) => i = e + 2,
+                    Some(e) => {
+                        i = e + 2;
+                        note(start, i);
+                    }
                     None => {
                         errs.push(
                             Diagnostic::error(Span::new(i, i + 2), "unterminated comment")
@@ -124,14 +153,17 @@ pub fn lex(src: &str, dialect: Dialect) -> Result<Vec<Token>, Vec<Diagnostic>> {
             }
             b'/' if b.get(i + 1) == Some(&b'/') => {
                 i = skip_line(b, i);
+                note(start, i);
                 continue;
             }
             b'#' if hash_comments => {
                 i = skip_line(b, i);
+                note(start, i);
                 continue;
             }
             b'%' if hash_comments && at_line_start => {
                 i = skip_line(b, i);
+                note(start, i);
                 continue;
             }
             b'a'..=b'z' | b'A'..=b'Z' | b'_' => {
@@ -364,6 +396,16 @@ mod tests {
         let k = kinds("a (* (* b *) c // d\n e /* f */ g # h\n% i\n j");
         // a, c, e, g, j and Eof: `(*` inside a comment is text, `%` only at a line start
         assert_eq!(k.len(), 6);
+    }
+
+    #[test]
+    fn comments_are_found_with_their_spans() {
+        let src = "a (* x *) b // y\n/* z */ c # w\n% v\n d";
+        let c = comments(src, Dialect::Tolerant).expect("lexes");
+        let texts: Vec<&str> = c.iter().map(|s| &src[s.start()..s.end()]).collect();
+        assert_eq!(texts, ["(* x *)", "// y", "/* z */", "# w", "% v"]);
+        // `#` and `%` are not comments in the strict dialect
+        assert!(comments("a # b", Dialect::Strict).is_err());
     }
 
     #[test]

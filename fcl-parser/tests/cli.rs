@@ -188,9 +188,25 @@ fn fmt_is_canonical_and_write_replaces_the_file() {
     );
     let copy = tmp("valve.fcl");
     std::fs::copy(&src, &copy).expect("copy");
-    let w = fcl(&["fmt", copy.to_str().expect("utf8"), "--write"]);
+    // the fixture has comments, which the formatter does not keep: --write refuses, warns
+    // and leaves the file alone unless told to drop them
+    let before = std::fs::read_to_string(&copy).expect("read");
+    let refused = fcl(&["fmt", copy.to_str().expect("utf8"), "--write"]);
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr).to_string();
+    assert!(err.contains("comment"), "{err}");
+    assert_eq!(std::fs::read_to_string(&copy).expect("read"), before);
+    let w = fcl(&[
+        "fmt",
+        copy.to_str().expect("utf8"),
+        "--write",
+        "--drop-comments",
+    ]);
     assert_eq!(w.status.code(), Some(0));
     assert_eq!(std::fs::read_to_string(&copy).expect("read"), text);
+    // the result has no comments left, so a plain --write is accepted
+    let again = fcl(&["fmt", copy.to_str().expect("utf8"), "--write"]);
+    assert_eq!(again.status.code(), Some(0));
     // idempotent
     assert_eq!(stdout(&fcl(&["fmt", copy.to_str().expect("utf8")])), text);
     // an invalid file is left alone

@@ -68,13 +68,17 @@ enum Cmd {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// Print the file in canonical formatting (comments are not kept).
+    /// Print the file in canonical formatting. Comments are not kept yet: they are counted
+    /// on stderr, and `--write` refuses a file that has any unless `--drop-comments` is given.
     Fmt {
         /// FCL file.
         file: PathBuf,
         /// Replace the file (written to a temporary file, then renamed).
         #[arg(long)]
         write: bool,
+        /// With `--write`: replace a file even though its comments will be lost.
+        #[arg(long)]
+        drop_comments: bool,
     },
     /// Plot the control surface of an output over two inputs (one input: transfer curve).
     Surface {
@@ -149,7 +153,11 @@ fn main() -> ExitCode {
             csv,
         } => eval(&file, dialect, block.as_deref(), &set, csv.as_deref()),
         Cmd::Explain { file, block, set } => explain(&file, dialect, block.as_deref(), &set),
-        Cmd::Fmt { file, write } => fmt(&file, dialect, write),
+        Cmd::Fmt {
+            file,
+            write,
+            drop_comments,
+        } => fmt(&file, dialect, write, drop_comments),
         Cmd::Surface {
             file,
             block,
@@ -447,9 +455,29 @@ fn write_atomic(path: &Path, data: &[u8]) -> Res<()> {
     Ok(())
 }
 
-fn fmt(path: &Path, dialect: Dialect, write: bool) -> Res<()> {
+fn fmt(path: &Path, dialect: Dialect, write: bool, drop_comments: bool) -> Res<()> {
     let doc = load(path, dialect, false, false)?;
     let text = fcl_parser::write::write_all(doc.blocks.iter().map(|b| b.def()));
+    // the canonical form is written from the engine definition, which has no comments:
+    // say so rather than delete a control engineer's notes silently
+    let src = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let found = std::str::from_utf8(&src)
+        .ok()
+        .and_then(|s| fcl_parser::lex::comments(s, dialect).ok().map(|c| (s, c)));
+    if let Some((s, c)) = found.filter(|(_, c)| !c.is_empty()) {
+        let (line, col) = fcl_parser::span::LineIndex::new(s.as_bytes()).line_col(c[0].start());
+        eprintln!(
+            "warning: {}:{line}:{col}: `fcl fmt` does not keep comments yet; {} comment(s) are not in the output",
+            path.display(),
+            c.len()
+        );
+        if write && !drop_comments {
+            return Err(Fail::Msg(format!(
+                "{} not rewritten: its comments would be lost (add --drop-comments to rewrite it anyway)",
+                path.display()
+            )));
+        }
+    }
     if write {
         write_atomic(path, text.as_bytes())
     } else {
