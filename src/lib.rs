@@ -1,4 +1,6 @@
-//! Umbrella package: re-exports the workspace crates for the top-level examples and benchmarks.
+//! Umbrella package of the workspace: re-exports the three crates for the top-level examples
+//! and benchmarks, and compiles the README's examples as doctests.
+#![doc = include_str!("../README.md")]
 
 pub use biped;
 pub use fcl_parser;

@@ -1,4 +1,5 @@
 #!/bin/sh
+# Run from the repository root after `cargo build --release -p fuzzy --example count_eval`.
 # instructions per evaluation: (Ir(N2) - Ir(N1)) / (N2 - N1)
 B=${B:-target/release/examples/count_eval}
 for e in ${@:-pd tipper grid3}; do
