@@ -6,26 +6,15 @@
 
 use std::path::Path;
 
-use biped::controller::{Controller, FclSource, BUILTIN_HLC, BUILTIN_LLC_SWAPPED};
+use biped::controller::Controller;
 use biped::scenario::Scenario;
 use biped::sim::{Prepared, RunOptions};
-use biped::{kinematics, Model};
+use biped::Model;
 use criterion::{black_box, criterion_main, Criterion};
 
 fn benches(c: &mut Criterion) {
     let model = Model::paper();
-    let area = kinematics::support_area(&model);
-    let llc = FclSource::builtin("llc", BUILTIN_LLC_SWAPPED)
-        .parse()
-        .expect("llc");
-    let hlc = FclSource::builtin("hlc", BUILTIN_HLC).parse().expect("hlc");
-    let mut ctrl = Controller::new(
-        (llc, Path::new("llc")),
-        (hlc, Path::new("hlc")),
-        model.desired_posture(),
-        [area.y_min, area.y_max],
-    )
-    .expect("controller");
+    let mut ctrl = Controller::paper_swapped(&model).expect("controller");
     let q = [-0.36, 1.13, -1.56, 0.71, -0.78, 0.87];
     let qd = [0.1, -0.2, 0.3, -0.1, 0.2, 0.05];
     let mut tau = [0.0; 6];

@@ -319,6 +319,25 @@ pub struct Controller {
 }
 
 impl Controller {
+    /// The shipped swapped-universe LLC and the shipped HLC (both embedded in the binary),
+    /// for `model`'s desired posture and support area: the controller of
+    /// `scenarios/paper-swapped.toml` with its file values of Tmax and μ.
+    ///
+    /// # Errors
+    /// As [`Controller::new`]; the embedded files are checked by the tests, so an error here
+    /// means the build embedded broken files.
+    pub fn paper_swapped(model: &crate::Model) -> Result<Controller> {
+        let area = crate::kinematics::support_area(model);
+        let llc = FclSource::builtin("llc-swapped.fcl", BUILTIN_LLC_SWAPPED).parse()?;
+        let hlc = FclSource::builtin("hlc.fcl", BUILTIN_HLC).parse()?;
+        Controller::new(
+            (llc, Path::new("llc-swapped.fcl")),
+            (hlc, Path::new("hlc.fcl")),
+            model.desired_posture(),
+            [area.y_min, area.y_max],
+        )
+    }
+
     /// Builds the controller from the two definitions (overrides already applied).
     /// `support` is the support area `[y_min, y_max]` (m) the HLC input is normalised over;
     /// `q_des` the desired posture (rad).

@@ -2,11 +2,10 @@
 //! evaluation, inside RK4 steps too, counted by an instrumented global allocator. Runs
 //! without the libtest harness (`harness = false`): libtest's threads allocate.
 
-use biped::controller::{Controller, FclSource, BUILTIN_HLC, BUILTIN_LLC_SWAPPED};
+use biped::controller::Controller;
 use biped::{kinematics, project_state, rk4_step, Model, State, Workspace};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 use std::alloc::System;
-use std::path::Path;
 
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
@@ -18,18 +17,7 @@ fn main() {
 
 fn controller_evaluation_does_not_allocate() {
     let model = Model::paper();
-    let area = kinematics::support_area(&model);
-    let llc = FclSource::builtin("llc", BUILTIN_LLC_SWAPPED)
-        .parse()
-        .expect("llc");
-    let hlc = FclSource::builtin("hlc", BUILTIN_HLC).parse().expect("hlc");
-    let mut ctrl = Controller::new(
-        (llc, Path::new("llc")),
-        (hlc, Path::new("hlc")),
-        model.desired_posture(),
-        [area.y_min, area.y_max],
-    )
-    .expect("controller");
+    let mut ctrl = Controller::paper_swapped(&model).expect("controller");
     let mut s = State {
         q: [-20.0f64, 65.0, -90.0, 40.0, -45.0, 50.0].map(f64::to_radians),
         qd: [0.0; 6],
