@@ -18,9 +18,14 @@ fn benches(c: &mut Criterion) {
     let q = [-0.36, 1.13, -1.56, 0.71, -0.78, 0.87];
     let qd = [0.1, -0.2, 0.3, -0.1, 0.2, 0.05];
     let mut tau = [0.0; 6];
+    // Alternate two positions of G: an evaluation at the inputs of the previous one is
+    // returned from memory and would not measure the engines.
+    let mut flip = false;
     c.bench_function("controller_evaluate_hlc_and_6_llc", |b| {
         b.iter(|| {
-            ctrl.evaluate(black_box(-0.02), black_box(&q), black_box(&qd), &mut tau)
+            flip = !flip;
+            let y = if flip { -0.02 } else { -0.021 };
+            ctrl.evaluate(black_box(y), black_box(&q), black_box(&qd), &mut tau)
                 .expect("evaluates");
             black_box(tau)
         })

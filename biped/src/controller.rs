@@ -316,6 +316,11 @@ pub struct Controller {
     pub tmax: f64,
     /// The last evaluation.
     pub last: ControlOutput,
+    /// Bit patterns of the inputs (y, q, q̇) of the last successful evaluation and its
+    /// output: the controller is a pure function of them, so an evaluation at the same
+    /// inputs (the recorded sample at an output time and the first RK4 stage of the next
+    /// step see the same state) returns the stored output instead of running the engines.
+    memo: Option<([u64; 1 + 2 * NQ], ControlOutput)>,
 }
 
 impl Controller {
@@ -435,6 +440,7 @@ impl Controller {
             support,
             tmax,
             last: ControlOutput::default(),
+            memo: None,
         })
     }
 
@@ -457,6 +463,21 @@ impl Controller {
         qd: &[f64; NQ],
         tau: &mut [f64; NQ],
     ) -> Result<()> {
+        let mut key = [0u64; 1 + 2 * NQ];
+        key[0] = y_point.to_bits();
+        for i in 0..NQ {
+            key[1 + i] = q[i].to_bits();
+            key[1 + NQ + i] = qd[i].to_bits();
+        }
+        if let Some((k, out)) = &self.memo {
+            if *k == key {
+                self.last = *out;
+                *tau = out.tau;
+                return Ok(());
+            }
+        }
+        // Invalid until this evaluation succeeds.
+        self.memo = None;
         let u = self.normalise(y_point);
         let mut raw = [0.0; NQ];
         self.hlc
@@ -494,6 +515,7 @@ impl Controller {
             shares,
             u,
         };
+        self.memo = Some((key, self.last));
         Ok(())
     }
 }
@@ -680,6 +702,34 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_repeated_evaluation_is_remembered_only_for_identical_inputs() {
+        // The memory must key on every input: change y, one angle or one rate and the
+        // result must be what a fresh controller computes.
+        let mut c = controller(None);
+        let q = [-0.1, 0.2, -0.3, 0.1, -0.2, 0.3];
+        let qd = [0.05, -0.1, 0.2, -0.05, 0.1, -0.2];
+        let mut tau = [0.0; NQ];
+        let mut want = [0.0; NQ];
+        let mut cases = vec![(0.3, q, qd), (0.3, q, qd), (0.31, q, qd)];
+        for i in 0..NQ {
+            let mut q2 = q;
+            q2[i] += 1e-3;
+            cases.push((0.3, q2, qd));
+            let mut qd2 = qd;
+            qd2[i] -= 1e-2;
+            cases.push((0.3, q, qd2));
+        }
+        cases.push((0.3, q, qd));
+        for (u, q, qd) in cases {
+            c.evaluate(u, &q, &qd, &mut tau).expect("evaluates");
+            let mut f = controller(None);
+            f.evaluate(u, &q, &qd, &mut want).expect("evaluates");
+            assert_eq!(tau, want, "u={u} q={q:?} qd={qd:?}");
+            assert_eq!(c.last, f.last);
         }
     }
 

@@ -25,23 +25,21 @@
 //! and Ċq̇ = −Σ_k b_Ak·ℓ_k·u(θ_k)·ω_k².
 //!
 //! # Solve
-//! One Cholesky M = L·Lᵀ (faer, in place); one forward substitution of the 6×3 block
-//! [Cᵀ | f] with f = τ − N − P, giving [W | z] = L⁻¹[Cᵀ | f]; then S = Wᵀ·[W | z] by one
-//! faer `matmul`, which is [C·M⁻¹·Cᵀ | C·M⁻¹·f]; λ = (C·M⁻¹·Cᵀ)⁻¹·(C·M⁻¹·f + b) by a
-//! checked 2×2 solve (eq. 7); and q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ) by one back substitution
-//! (eq. 5). With b = Ċq̇ this is eqs. (7) and (5) exactly; Baumgarte uses
-//! b = Ċq̇ + 2α·Cq̇ + β²·c.
+//! One Cholesky M = L·Lᵀ; one forward substitution of the 6×3 block [Cᵀ | f] with
+//! f = τ − N − P, giving [W | z] = L⁻¹[Cᵀ | f]; then WᵀW = C·M⁻¹·Cᵀ (symmetric by
+//! construction) and Wᵀz = C·M⁻¹·f; λ = (C·M⁻¹·Cᵀ)⁻¹·(C·M⁻¹·f + b) by a checked 2×2 solve
+//! (eq. 7); and q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ) by one back substitution (eq. 5). With
+//! b = Ċq̇ this is eqs. (7) and (5) exactly; Baumgarte uses b = Ċq̇ + 2α·Cq̇ + β²·c.
+//!
+//! The factorisation and the substitutions are written out for the fixed 6×6 size on plain
+//! arrays: faer's general in-place path (`cholesky_in_place` + `solve_in_place`) costs
+//! ≈ 3 800 instructions on a 6×6 matrix with 3 right-hand sides (callgrind, mostly dispatch
+//! and blocking set-up), the written-out one about a tenth of that, and the closed loop
+//! evaluates it four times per RK4 step. The tests check the result against faer's
+//! full-pivot LU of the KKT system and faer's eigenvalues of M.
 #![allow(non_snake_case)]
 // Index loops mirror the formulas; negated comparisons are deliberate: they also reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
-
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt;
-use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
-use faer::{Accum, Mat, Par};
 
 use crate::error::{Error, Result};
 use crate::kinematics::{self, link_rates, LinkAngles, Point};
@@ -68,17 +66,18 @@ pub enum Stabilisation {
 ///
 /// Create once per model with [`Data::new`]; [`constrained_dynamics`] overwrites every
 /// output field and allocates nothing.
+#[derive(Debug, Clone)]
 pub struct Data {
-    /// Mass matrix M(q), 6×6, kg·m² (symmetric positive definite when I_f > 0).
-    pub M: Mat<f64>,
+    /// Mass matrix M(q), 6×6 row-major, kg·m² (symmetric positive definite when I_f > 0).
+    pub M: [[f64; NQ]; NQ],
     /// Coriolis/centrifugal vector N(q, q̇), 6, N·m.
     pub N: [f64; NQ],
     /// Gravity vector P(q) = ∂U/∂q, 6, N·m.
     pub P: [f64; NQ],
     /// Constraint residual c(q), 2, m.
     pub c: [f64; NC],
-    /// Constraint Jacobian C(q) = ∂c/∂q, 2×6, m/rad.
-    pub C: Mat<f64>,
+    /// Constraint Jacobian C(q) = ∂c/∂q, 2×6 (`C[r][j] = ∂c_r/∂q_j`), m/rad.
+    pub C: [[f64; NQ]; NC],
     /// Velocity product Ċ(q, q̇)·q̇, 2, m/s².
     pub cdot_qd: [f64; NC],
     /// Lagrange multipliers λ (eq. 7), 2, N: the ground pushes the free ankle with −λ.
@@ -87,64 +86,40 @@ pub struct Data {
     pub qdd: [f64; NQ],
     /// Reciprocal condition number λ_min/λ_max of C·M⁻¹·Cᵀ at the last evaluation.
     pub rcond: f64,
-    /// Cholesky factor L of M (lower triangle valid after a successful evaluation).
-    L: Mat<f64>,
-    /// [Cᵀ | f] before the forward substitution, [W | z] = L⁻¹[Cᵀ | f] after, 6×3.
-    rhs: Mat<f64>,
-    /// Wᵀ[W | z] = [C·M⁻¹·Cᵀ | C·M⁻¹·f], 2×3.
-    S: Mat<f64>,
-    /// faer scratch memory, sized once for the Cholesky and the solve.
-    buf: MemBuffer,
-}
-
-impl std::fmt::Debug for Data {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Data")
-            .field("M", &self.M)
-            .field("N", &self.N)
-            .field("P", &self.P)
-            .field("c", &self.c)
-            .field("C", &self.C)
-            .field("cdot_qd", &self.cdot_qd)
-            .field("lambda", &self.lambda)
-            .field("qdd", &self.qdd)
-            .field("rcond", &self.rcond)
-            .finish_non_exhaustive()
-    }
+    /// Cholesky factor L of M, row-major lower triangle (valid after a successful
+    /// evaluation); the diagonal holds 1/L_ii, so the substitutions multiply.
+    L: [[f64; NQ]; NQ],
+    /// Sines and cosines of the link angles at the last evaluation's q, for the
+    /// diagnostics computed at the same posture.
+    pub(crate) ang: LinkAngles,
 }
 
 impl Data {
-    /// Allocates the workspace for `model` (the only allocation of the dynamics).
+    /// Allocates the workspace for `model` (plain arrays: nothing on the heap).
     pub fn new(_model: &Model) -> Self {
-        let req =
-            llt::factor::cholesky_in_place_scratch::<f64>(NQ, Par::Seq, Default::default()).or(
-                llt::solve::solve_in_place_scratch::<f64>(NQ, NC + 1, Par::Seq),
-            );
         Self {
-            M: Mat::zeros(NQ, NQ),
+            M: [[0.0; NQ]; NQ],
             N: [0.0; NQ],
             P: [0.0; NQ],
             c: [0.0; NC],
-            C: Mat::zeros(NC, NQ),
+            C: [[0.0; NQ]; NC],
             cdot_qd: [0.0; NC],
             lambda: [0.0; NC],
             qdd: [0.0; NQ],
             rcond: 0.0,
-            L: Mat::zeros(NQ, NQ),
-            rhs: Mat::zeros(NQ, NC + 1),
-            S: Mat::zeros(NC, NC + 1),
-            buf: MemBuffer::new(req),
+            L: [[0.0; NQ]; NQ],
+            ang: LinkAngles::new(&[0.0; NQ]),
         }
     }
 
     /// C(q) as a plain array `[[∂c_x/∂q; 6], [∂c_y/∂q; 6]]`, m/rad.
     pub fn C_array(&self) -> [[f64; NQ]; NC] {
-        std::array::from_fn(|r| std::array::from_fn(|j| self.C[(r, j)]))
+        self.C
     }
 
     /// M(q) as a plain row-major array, kg·m².
     pub fn M_array(&self) -> [[f64; NQ]; NQ] {
-        std::array::from_fn(|i| std::array::from_fn(|j| self.M[(i, j)]))
+        self.M
     }
 }
 
@@ -161,7 +136,8 @@ fn check_finite(what: &'static str, v: &[f64; NQ]) -> Result<()> {
 /// `q`: joint angles, rad; `qd`: joint rates, rad/s. Never fails; non-finite inputs give
 /// non-finite outputs (use [`constrained_dynamics`] for checked evaluation).
 pub fn compute_terms(model: &Model, data: &mut Data, q: &[f64; NQ], qd: &[f64; NQ]) {
-    let ang = LinkAngles::new(q);
+    data.ang = LinkAngles::new(q);
+    let ang = data.ang;
     let w = link_rates(qd);
     let A = &model.inertia_coeff;
     let (s, c) = (&ang.s, &ang.c);
@@ -195,12 +171,10 @@ pub fn compute_terms(model: &Model, data: &mut Data, q: &[f64; NQ], qd: &[f64; N
             D[k][j] += D[k + 1][j];
         }
     }
-    for (i, row) in D.iter().enumerate() {
-        for (j, &v) in row.iter().enumerate() {
-            data.M[(i, j)] = v;
-        }
-        data.M[(i, i)] += model.params.rotor_inertia[i];
+    for i in 0..NQ {
+        D[i][i] += model.params.rotor_inertia[i];
     }
+    data.M = D;
 
     // N = Tᵀ h, P = Tᵀ ∂U/∂θ.
     let mut n_acc = 0.0;
@@ -228,11 +202,11 @@ pub fn compute_terms(model: &Model, data: &mut Data, q: &[f64; NQ], qd: &[f64; N
         cdq[1] -= r * s[k] * w[k] * w[k];
         jx -= r * s[k];
         jy += r * c[k];
-        data.C[(0, k)] = jx;
-        data.C[(1, k)] = jy;
+        data.C[0][k] = jx;
+        data.C[1][k] = jy;
     }
-    data.C[(0, NQ - 1)] = 0.0;
-    data.C[(1, NQ - 1)] = 0.0;
+    data.C[0][NQ - 1] = 0.0;
+    data.C[1][NQ - 1] = 0.0;
     data.c = [a2[0], a2[1] - model.params.l];
     data.cdot_qd = cdq;
 }
@@ -264,39 +238,50 @@ pub fn constrained_dynamics(
     check_finite("tau", tau)?;
     compute_terms(model, data, q, qd);
     factor_mass_matrix(model, data)?;
+    let L = &data.L;
+    let C = &data.C;
 
-    for i in 0..NQ {
-        data.rhs[(i, 0)] = data.C[(0, i)];
-        data.rhs[(i, 1)] = data.C[(1, i)];
-        data.rhs[(i, 2)] = tau[i] - data.N[i] - data.P[i];
-    }
     // Forward substitution only: [W | z] = L⁻¹[Cᵀ | f], so C·M⁻¹·Cᵀ = WᵀW (symmetric by
     // construction) and C·M⁻¹·f = Wᵀz.
-    solve_lower_triangular_in_place(data.L.as_ref(), data.rhs.as_mut(), Par::Seq);
-    matmul(
-        data.S.as_mut(),
-        Accum::Replace,
-        data.rhs.as_ref().subcols(0, NC).transpose(),
-        data.rhs.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    let mut bias = data.cdot_qd;
+    let mut w0 = [0.0; NQ];
+    let mut w1 = [0.0; NQ];
+    let mut z = [0.0; NQ];
+    for i in 0..NQ {
+        let mut a0 = C[0][i];
+        let mut a1 = C[1][i];
+        let mut az = tau[i] - data.N[i] - data.P[i];
+        for k in 0..i {
+            a0 -= L[i][k] * w0[k];
+            a1 -= L[i][k] * w1[k];
+            az -= L[i][k] * z[k];
+        }
+        w0[i] = a0 * L[i][i];
+        w1[i] = a1 * L[i][i];
+        z[i] = az * L[i][i];
+    }
+    let (mut a, mut bb, mut d, mut r0, mut r1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..NQ {
+        a += w0[i] * w0[i];
+        bb += w0[i] * w1[i];
+        d += w1[i] * w1[i];
+        r0 += w0[i] * z[i];
+        r1 += w1[i] * z[i];
+    }
     if stab == Stabilisation::Baumgarte {
         let (alpha, beta) = (model.params.baumgarte_alpha, model.params.baumgarte_beta);
-        for (r, b) in bias.iter_mut().enumerate() {
-            let mut cqd = 0.0;
-            for (j, &v) in qd.iter().enumerate() {
-                cqd += data.C[(r, j)] * v;
-            }
-            *b += 2.0 * alpha * cqd + beta * beta * data.c[r];
+        let mut cqd = [0.0; NC];
+        for j in 0..NQ {
+            cqd[0] += C[0][j] * qd[j];
+            cqd[1] += C[1][j] * qd[j];
         }
+        r0 += data.cdot_qd[0] + 2.0 * alpha * cqd[0] + beta * beta * data.c[0];
+        r1 += data.cdot_qd[1] + 2.0 * alpha * cqd[1] + beta * beta * data.c[1];
+    } else {
+        r0 += data.cdot_qd[0];
+        r1 += data.cdot_qd[1];
     }
 
     // 2×2 SPD solve of (C M⁻¹ Cᵀ) λ = C M⁻¹ f + bias, guarded by its condition number.
-    let a = data.S[(0, 0)];
-    let bb = 0.5 * (data.S[(0, 1)] + data.S[(1, 0)]);
-    let d = data.S[(1, 1)];
     let half_tr = 0.5 * (a + d);
     let disc = (0.25 * (a - d) * (a - d) + bb * bb).sqrt();
     let (l_max, l_min) = (half_tr + disc, half_tr - disc);
@@ -309,24 +294,19 @@ pub fn constrained_dynamics(
     if !(rcond >= CONSTRAINT_RCOND_MIN) {
         return Err(Error::ConstraintSingular { rcond: data.rcond });
     }
-    let r0 = data.S[(0, 2)] + bias[0];
-    let r1 = data.S[(1, 2)] + bias[1];
     let det = a * d - bb * bb;
     let lam = [(d * r0 - bb * r1) / det, (a * r1 - bb * r0) / det];
     data.lambda = lam;
     // q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ): one back substitution.
-    for i in 0..NQ {
-        let v = data.rhs[(i, 2)] - data.rhs[(i, 0)] * lam[0] - data.rhs[(i, 1)] * lam[1];
-        data.rhs[(i, 2)] = v;
+    let mut x = [0.0; NQ];
+    for i in (0..NQ).rev() {
+        let mut v = z[i] - w0[i] * lam[0] - w1[i] * lam[1];
+        for k in i + 1..NQ {
+            v -= L[k][i] * x[k];
+        }
+        x[i] = v * L[i][i];
     }
-    solve_upper_triangular_in_place(
-        data.L.as_ref().transpose(),
-        data.rhs.as_mut().subcols_mut(NC, 1),
-        Par::Seq,
-    );
-    for i in 0..NQ {
-        data.qdd[i] = data.rhs[(i, 2)];
-    }
+    data.qdd = x;
     // Finite but huge inputs (e.g. |q̇| ~ 1e160) can still overflow; never hand out NaN.
     if !(data.qdd.iter().chain(&data.lambda).all(|v| v.is_finite())) {
         return Err(Error::NonFinite {
@@ -337,40 +317,38 @@ pub fn constrained_dynamics(
     Ok(())
 }
 
-/// Copies M into L and factors it in place, with the singularity checks.
+/// Factors M = L·Lᵀ into `data.L` (1/L_ii on the diagonal), with the singularity checks:
+/// every pivot (the Schur complement of its joint) must exceed
+/// [`MASS_PIVOT_RTOL`]·max_i M_ii.
 fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
-    data.L.copy_from(&data.M);
-    let diag_max = (0..NQ).map(|i| data.M[(i, i)]).fold(0.0f64, f64::max);
-    let cause = |joint: usize| {
-        if joint == NQ && model.params.foot_inertia == 0.0 {
-            " (joint 6 moves no mass without a free-foot inertia: set robot.foot_inertia > 0)"
-        } else {
-            ""
+    let M = &data.M;
+    let L = &mut data.L;
+    let diag_max = (0..NQ).map(|i| M[i][i]).fold(0.0f64, f64::max);
+    for j in 0..NQ {
+        let mut piv = M[j][j];
+        for k in 0..j {
+            piv -= L[j][k] * L[j][k];
         }
-    };
-    let stack = MemStack::new(&mut data.buf);
-    let res = llt::factor::cholesky_in_place(
-        data.L.as_mut(),
-        Default::default(),
-        Par::Seq,
-        stack,
-        Default::default(),
-    );
-    if let Err(llt::factor::LltError::NonPositivePivot { index }) = res {
-        return Err(Error::MassMatrixSingular {
-            joint: index + 1,
-            pivot: 0.0,
-            cause: cause(index + 1),
-        });
-    }
-    for i in 0..NQ {
-        let piv = data.L[(i, i)] * data.L[(i, i)];
         if !(piv > MASS_PIVOT_RTOL * diag_max) {
+            let cause = if j + 1 == NQ && model.params.foot_inertia == 0.0 {
+                " (joint 6 moves no mass without a free-foot inertia: set robot.foot_inertia > 0)"
+            } else {
+                ""
+            };
             return Err(Error::MassMatrixSingular {
-                joint: i + 1,
-                pivot: if piv.is_finite() { piv } else { 0.0 },
-                cause: cause(i + 1),
+                joint: j + 1,
+                pivot: if piv.is_finite() { piv.max(0.0) } else { 0.0 },
+                cause,
             });
+        }
+        let inv = 1.0 / piv.sqrt();
+        L[j][j] = inv;
+        for i in j + 1..NQ {
+            let mut v = M[i][j];
+            for k in 0..j {
+                v -= L[i][k] * L[j][k];
+            }
+            L[i][j] = v * inv;
         }
     }
     Ok(())
@@ -385,7 +363,17 @@ pub fn external_generalized_force(
     force: [f64; 2],
     moment: f64,
 ) -> [f64; NQ] {
-    let J = kinematics::jacobian_g(model, q);
+    external_generalized_force_at(model, &LinkAngles::new(q), force, moment)
+}
+
+/// [`external_generalized_force`] from precomputed link angles.
+pub(crate) fn external_generalized_force_at(
+    model: &Model,
+    ang: &LinkAngles,
+    force: [f64; 2],
+    moment: f64,
+) -> [f64; NQ] {
+    let J = kinematics::jacobian_g_at(model, ang);
     std::array::from_fn(|i| {
         J[0][i] * force[0] + J[1][i] * force[1] + if i < 3 { moment } else { 0.0 }
     })
@@ -410,7 +398,11 @@ impl Energy {
 /// Kinetic and potential energy at (q, q̇), computed from the point velocities directly
 /// (independently of M, so it cross-checks [`compute_terms`]). `q` rad, `qd` rad/s.
 pub fn energy(model: &Model, q: &[f64; NQ], qd: &[f64; NQ]) -> Energy {
-    let ang = LinkAngles::new(q);
+    energy_at(model, &LinkAngles::new(q), qd)
+}
+
+/// [`energy`] from precomputed link angles.
+pub(crate) fn energy_at(model: &Model, ang: &LinkAngles, qd: &[f64; NQ]) -> Energy {
     let w = link_rates(qd);
     let mut kinetic = 0.0;
     let mut potential = 0.0;
@@ -464,7 +456,18 @@ pub fn ground_reaction(
     tau1: f64,
     force_g: [f64; 2],
 ) -> GroundReaction {
-    let ang = LinkAngles::new(q);
+    ground_reaction_at(model, data, &LinkAngles::new(q), qd, tau1, force_g)
+}
+
+/// [`ground_reaction`] from precomputed link angles.
+pub(crate) fn ground_reaction_at(
+    model: &Model,
+    data: &Data,
+    ang: &LinkAngles,
+    qd: &[f64; NQ],
+    tau1: f64,
+    force_g: [f64; 2],
+) -> GroundReaction {
     let w = link_rates(qd);
     let alpha = link_rates(&data.qdd);
     let mut ma: Point = [0.0; 2];

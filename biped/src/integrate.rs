@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{self, constrained_dynamics, Data, Stabilisation};
 use crate::error::{Error, Result};
-use crate::kinematics;
+use crate::kinematics::{self, LinkAngles};
 use crate::model::{Model, NQ};
 
 const NY: usize = 2 * NQ;
@@ -549,6 +549,16 @@ fn solve_cct(C: &kinematics::Jacobian, r: [f64; 2]) -> Result<[f64; 2]> {
 /// [`Error::ConstraintSingular`] if C loses rank, [`Error::ProjectionFailed`] without
 /// convergence, [`Error::NonFinite`] for a non-finite q.
 pub fn project_position(model: &Model, q: &mut [f64; NQ]) -> Result<PositionProjection> {
+    project_position_angles(model, q).map(|(p, _)| p)
+}
+
+/// [`project_position`], also returning the link angles of the final posture (the
+/// velocity projection needs C there; computing c and C from one set of sines and cosines
+/// halves the trigonometry of a projection).
+fn project_position_angles(
+    model: &Model,
+    q: &mut [f64; NQ],
+) -> Result<(PositionProjection, LinkAngles)> {
     if !q.iter().all(|v| v.is_finite()) {
         return Err(Error::NonFinite {
             what: "q",
@@ -557,7 +567,8 @@ pub fn project_position(model: &Model, q: &mut [f64; NQ]) -> Result<PositionProj
     }
     let q0 = *q;
     let norm = |c: [f64; 2]| c[0].hypot(c[1]);
-    let mut c = kinematics::constraint(model, q);
+    let mut ang = LinkAngles::new(q);
+    let mut c = kinematics::constraint_at(model, &ang);
     let before = norm(c);
     let mut it = 0;
     while norm(c) >= PROJECTION_TOL {
@@ -567,20 +578,22 @@ pub fn project_position(model: &Model, q: &mut [f64; NQ]) -> Result<PositionProj
                 residual: norm(c),
             });
         }
-        let C = kinematics::constraint_jacobian(model, q);
+        let C = kinematics::constraint_jacobian_at(model, &ang);
         let z = solve_cct(&C, c)?;
         for j in 0..NQ {
             q[j] -= C[0][j] * z[0] + C[1][j] * z[1];
         }
-        c = kinematics::constraint(model, q);
+        ang = LinkAngles::new(q);
+        c = kinematics::constraint_at(model, &ang);
         it += 1;
     }
-    Ok(PositionProjection {
+    let p = PositionProjection {
         iterations: it,
         correction: std::array::from_fn(|j| q[j] - q0[j]),
         residual_before: before,
         residual_after: norm(c),
-    })
+    };
+    Ok((p, ang))
 }
 
 /// Minimum-norm projection of q̇ onto C(q)·q̇ = 0: q̇ ← q̇ − Cᵀ(CCᵀ)⁻¹C·q̇. Returns the
@@ -589,9 +602,12 @@ pub fn project_position(model: &Model, q: &mut [f64; NQ]) -> Result<PositionProj
 /// # Errors
 /// [`Error::ConstraintSingular`] if C loses rank.
 pub fn project_velocity(model: &Model, q: &[f64; NQ], qd: &mut [f64; NQ]) -> Result<[f64; NQ]> {
-    let C = kinematics::constraint_jacobian(model, q);
+    project_velocity_at(&kinematics::constraint_jacobian(model, q), qd)
+}
+
+fn project_velocity_at(C: &kinematics::Jacobian, qd: &mut [f64; NQ]) -> Result<[f64; NQ]> {
     let r: [f64; 2] = std::array::from_fn(|i| (0..NQ).map(|j| C[i][j] * qd[j]).sum::<f64>());
-    let z = solve_cct(&C, r)?;
+    let z = solve_cct(C, r)?;
     let corr: [f64; NQ] = std::array::from_fn(|j| -(C[0][j] * z[0] + C[1][j] * z[1]));
     for j in 0..NQ {
         qd[j] += corr[j];
@@ -604,7 +620,10 @@ pub fn project_velocity(model: &Model, q: &[f64; NQ], qd: &mut [f64; NQ]) -> Res
 /// # Errors
 /// Those of [`project_position`] and [`project_velocity`].
 pub fn project_state(model: &Model, state: &mut State) -> Result<(PositionProjection, [f64; NQ])> {
-    let p = project_position(model, &mut state.q)?;
-    let v = project_velocity(model, &state.q, &mut state.qd)?;
+    let (p, ang) = project_position_angles(model, &mut state.q)?;
+    let v = project_velocity_at(
+        &kinematics::constraint_jacobian_at(model, &ang),
+        &mut state.qd,
+    )?;
     Ok((p, v))
 }

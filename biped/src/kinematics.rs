@@ -51,7 +51,7 @@ pub(crate) fn link_rates(qd: &[f64; NQ]) -> [f64; NQ] {
     w
 }
 
-fn point(model: &Model, ang: &LinkAngles, b: &[f64; NLINK]) -> Point {
+pub(crate) fn point(model: &Model, ang: &LinkAngles, b: &[f64; NLINK]) -> Point {
     let mut p = [0.0; 2];
     for k in 0..NLINK {
         let r = b[k] * model.lengths[k];
@@ -111,8 +111,12 @@ impl Pose {
 
 /// Forward kinematics of posture `q` (rad): joint positions, G and the CoG, m.
 pub fn pose(model: &Model, q: &[f64; NQ]) -> Pose {
-    let ang = LinkAngles::new(q);
-    let pts: [Point; 5] = std::array::from_fn(|i| point(model, &ang, &POINT_LINKS[i]));
+    pose_at(model, &LinkAngles::new(q))
+}
+
+/// [`pose`] from precomputed link angles.
+pub(crate) fn pose_at(model: &Model, ang: &LinkAngles) -> Pose {
+    let pts: [Point; 5] = std::array::from_fn(|i| point(model, ang, &POINT_LINKS[i]));
     let mut cog = [0.0; 2];
     for (p, m) in pts.iter().zip(model.point_mass) {
         cog[0] += m * p[0];
@@ -136,6 +140,22 @@ pub fn g_position(model: &Model, q: &[f64; NQ]) -> Point {
     point(model, &LinkAngles::new(q), &POINT_LINKS[POINT_G])
 }
 
+/// Horizontal position G_y of the trunk point, m: the HLC's input, evaluated at every
+/// right-hand-side stage. Equal to `g_position(model, q)[1]`, but needs only the sines of
+/// the links G hangs on (θ1…θ3), not all six sines and cosines.
+pub fn g_horizontal(model: &Model, q: &[f64; NQ]) -> f64 {
+    let b = &POINT_LINKS[POINT_G];
+    let mut th = 0.0;
+    let mut y = 0.0;
+    for k in 0..NLINK {
+        th += q[k];
+        if b[k] != 0.0 {
+            y += b[k] * model.lengths[k] * th.sin();
+        }
+    }
+    y
+}
+
 /// Whole-body centre of gravity `[x, y]`, m (support-ankle mass at the origin included).
 pub fn cog(model: &Model, q: &[f64; NQ]) -> Point {
     pose(model, q).cog
@@ -143,8 +163,18 @@ pub fn cog(model: &Model, q: &[f64; NQ]) -> Point {
 
 /// Constraint residual c(q) = A2(q) − (0, l) of eq. (4), m.
 pub fn constraint(model: &Model, q: &[f64; NQ]) -> [f64; 2] {
-    let a2 = point(model, &LinkAngles::new(q), &POINT_LINKS[POINT_A2]);
+    constraint_at(model, &LinkAngles::new(q))
+}
+
+/// [`constraint`] from precomputed link angles.
+pub(crate) fn constraint_at(model: &Model, ang: &LinkAngles) -> [f64; 2] {
+    let a2 = point(model, ang, &POINT_LINKS[POINT_A2]);
     [a2[0], a2[1] - model.params.l]
+}
+
+/// [`constraint_jacobian`] from precomputed link angles.
+pub(crate) fn constraint_jacobian_at(model: &Model, ang: &LinkAngles) -> Jacobian {
+    point_jacobian(model, ang, &POINT_LINKS[POINT_A2])
 }
 
 /// Constraint Jacobian C(q) = ∂c/∂q (2×6, m/rad); its 6th column is zero.
@@ -154,7 +184,12 @@ pub fn constraint_jacobian(model: &Model, q: &[f64; NQ]) -> Jacobian {
 
 /// Jacobian J_G(q) = ∂G/∂q of the trunk point (2×6, m/rad).
 pub fn jacobian_g(model: &Model, q: &[f64; NQ]) -> Jacobian {
-    point_jacobian(model, &LinkAngles::new(q), &POINT_LINKS[POINT_G])
+    jacobian_g_at(model, &LinkAngles::new(q))
+}
+
+/// [`jacobian_g`] from precomputed link angles.
+pub(crate) fn jacobian_g_at(model: &Model, ang: &LinkAngles) -> Jacobian {
+    point_jacobian(model, ang, &POINT_LINKS[POINT_G])
 }
 
 /// Jacobian of the whole-body centre of gravity, ∂CoG/∂q (2×6, m/rad).

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::{self, Controller, HlcPoint};
 use crate::dynamics::{
-    constrained_dynamics, energy, external_generalized_force, ground_reaction, Data,
+    constrained_dynamics, energy_at, external_generalized_force, ground_reaction_at, Data,
 };
 use crate::error::{Error, Result};
 use crate::integrate::{external_load, project_state, Integrator, Method, State};
@@ -81,7 +81,7 @@ fn invalid(key: &str, reason: String) -> Error {
 
 fn point_y(model: &Model, q: &[f64; NQ], which: HlcPoint) -> f64 {
     match which {
-        HlcPoint::G => kinematics::g_position(model, q)[1],
+        HlcPoint::G => kinematics::g_horizontal(model, q),
         HlcPoint::Cog => kinematics::cog(model, q)[1],
     }
 }
@@ -254,11 +254,20 @@ impl Prepared {
                 ctrl.evaluate(point_y(model, &st.q, hlc_point), &st.q, &st.qd, &mut tau)?;
             }
             let (f, m) = external_load(&disturbances, t);
-            let gen = external_generalized_force(model, &st.q, f, m);
-            let total: [f64; NQ] = std::array::from_fn(|i| tau[i] + gen[i]);
+            let mut total = tau;
+            if f != [0.0; 2] || m != 0.0 {
+                let gen = external_generalized_force(model, &st.q, f, m);
+                for (a, g) in total.iter_mut().zip(gen) {
+                    *a += g;
+                }
+            }
             constrained_dynamics(model, data, &st.q, &st.qd, &total, stabilisation)?;
-            let gr = ground_reaction(model, data, &st.q, &st.qd, tau[0], f);
-            let c = kinematics::constraint(model, &st.q);
+            // Every diagnostic below is at the posture the dynamics just evaluated: reuse its
+            // sines and cosines and its constraint residual.
+            let ang = data.ang;
+            let gr = ground_reaction_at(model, data, &ang, &st.qd, tau[0], f);
+            let pose = kinematics::pose_at(model, &ang);
+            let c = data.c;
             let last = ctrl.last;
             Ok(Sample {
                 t,
@@ -269,11 +278,11 @@ impl Prepared {
                 p_zero: last.shares[0],
                 p_ankle: last.shares[1],
                 p_hip: last.shares[2],
-                g_y: kinematics::g_position(model, &st.q)[1],
-                cog_y: kinematics::cog(model, &st.q)[1],
+                g_y: pose.g[1],
+                cog_y: pose.cog[1],
                 lambda: data.lambda,
                 c_norm: c[0].hypot(c[1]),
-                energy: energy(model, &st.q, &st.qd).total(),
+                energy: energy_at(model, &ang, &st.qd).total(),
                 actuator_work: work[0],
                 external_work: work[1],
                 actuator_abs_work: work[2],
@@ -303,11 +312,13 @@ impl Prepared {
         let power = |t: f64, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ]| {
             let (f, m) = external_load(&disturbances, t);
             let abs: f64 = tau.iter().zip(qd).map(|(a, b)| (a * b).abs()).sum();
-            (
-                dot(tau, qd),
-                dot(&external_generalized_force(model, q, f, m), qd),
-                abs,
-            )
+            // Without a load its power is zero: skip the Jacobian of G (six sin/cos).
+            let ext = if f != [0.0; 2] || m != 0.0 {
+                dot(&external_generalized_force(model, q, f, m), qd)
+            } else {
+                0.0
+            };
+            (dot(tau, qd), ext, abs)
         };
         for k in 1..=n_out {
             let t_out = (k as f64 * self.interval).min(self.duration);

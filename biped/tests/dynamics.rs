@@ -66,7 +66,7 @@ fn mass_matrix_is_symmetric_positive_definite_and_matches_kinetic_energy() {
     let model = Model::paper();
     for (q, qd) in admissible_states(&model, 40, 1) {
         let d = terms(&model, &q, &qd);
-        let M = &d.M;
+        let M = Mat::<f64>::from_fn(NQ, NQ, |i, j| d.M[i][j]);
         for i in 0..NQ {
             for j in 0..NQ {
                 assert!(
@@ -86,6 +86,16 @@ fn mass_matrix_is_symmetric_positive_definite_and_matches_kinetic_energy() {
         }
         let e = energy(&model, &q, &qd).kinetic;
         assert!((t - e).abs() <= 1e-13 * e.max(1e-3), "{t} vs {e}");
+    }
+}
+
+#[test]
+fn horizontal_position_of_g_equals_forward_kinematics() {
+    let model = Model::paper();
+    for (q, _) in admissible_states(&model, 20, 11) {
+        let want = kinematics::g_position(&model, &q)[1];
+        let got = kinematics::g_horizontal(&model, &q);
+        assert!((got - want).abs() <= 1e-15, "{got} vs {want}");
     }
 }
 
@@ -140,7 +150,7 @@ fn coriolis_equals_christoffel_terms_of_finite_difference_mass_matrix() {
             .map(|k| {
                 let p = terms(&model, &perturbed(&q, &unit(k), h), &qd);
                 let m = terms(&model, &perturbed(&q, &unit(k), -h), &qd);
-                (&p.M - &m.M) * faer::Scale(1.0 / (2.0 * h))
+                Mat::<f64>::from_fn(NQ, NQ, |i, j| (p.M[i][j] - m.M[i][j]) / (2.0 * h))
             })
             .collect();
         for i in 0..NQ {
@@ -185,11 +195,11 @@ fn eqs_7_and_5_equal_a_direct_kkt_solve() {
         let mut b = Mat::<f64>::zeros(8, 1);
         for i in 0..NQ {
             for j in 0..NQ {
-                K[(i, j)] = data.M[(i, j)];
+                K[(i, j)] = data.M[i][j];
             }
             for r in 0..2 {
-                K[(i, 6 + r)] = data.C[(r, i)];
-                K[(6 + r, i)] = data.C[(r, i)];
+                K[(i, 6 + r)] = data.C[r][i];
+                K[(6 + r, i)] = data.C[r][i];
             }
             b[(i, 0)] = tau[i] - data.N[i] - data.P[i];
         }
@@ -227,8 +237,8 @@ fn baumgarte_imposes_the_stabilised_constraint_row() {
         )
         .expect("regular");
         for r in 0..2 {
-            let cqdd: f64 = (0..NQ).map(|j| data.C[(r, j)] * data.qdd[j]).sum();
-            let cqd: f64 = (0..NQ).map(|j| data.C[(r, j)] * qd[j]).sum();
+            let cqdd: f64 = (0..NQ).map(|j| data.C[r][j] * data.qdd[j]).sum();
+            let cqd: f64 = (0..NQ).map(|j| data.C[r][j] * qd[j]).sum();
             let want = -data.cdot_qd[r] - 2.0 * a * cqd - b * b * data.c[r];
             assert!(
                 (cqdd - want).abs() < 1e-9 * (1.0 + want.abs()),

@@ -72,6 +72,61 @@ fn swapped_scenario_recovers_to_table_4_within_1_degree() {
 }
 
 #[test]
+fn recorded_samples_equal_the_public_functions_at_their_state() {
+    // The recorder shares sines and cosines between its diagnostics and the controller
+    // returns a repeated evaluation from memory: every recorded column must still be what
+    // the public functions give at the sample's own state (a push exercises the load path).
+    let mut sc = swapped();
+    sweep::apply(&mut sc, "push", 2.0).expect("push");
+    let opts = RunOptions {
+        duration: Some(0.25),
+        ..RunOptions::default()
+    };
+    let run = Prepared::new(&sc, "pushed", &opts)
+        .expect("prepares")
+        .run(&opts)
+        .expect("runs");
+    let model = sc.model().expect("model");
+    let mut fresh = biped::controller::Controller::paper_swapped(&model).expect("controller");
+    let mut data = biped::Data::new(&model);
+    let close = |a: f64, b: f64, what: &str, t: f64| {
+        assert!(
+            (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+            "{what} at t = {t}: {a} vs {b}"
+        );
+    };
+    for smp in run.trajectory.samples.iter().step_by(7) {
+        let (q, qd, t) = (&smp.q, &smp.qd, smp.t);
+        let g = biped::kinematics::g_position(&model, q);
+        close(smp.g_y, g[1], "g_y", t);
+        close(smp.cog_y, biped::kinematics::cog(&model, q)[1], "cog_y", t);
+        let e = biped::energy(&model, q, qd).total();
+        close(smp.energy, e, "energy", t);
+        let c = biped::kinematics::constraint(&model, q);
+        close(smp.c_norm, c[0].hypot(c[1]), "c_norm", t);
+        let mut tau = [0.0; 6];
+        fresh.evaluate(g[1], q, qd, &mut tau).expect("evaluates");
+        for (a, b) in smp.tau.iter().zip(tau) {
+            close(*a, b, "tau", t);
+        }
+        let (f, m) = biped::integrate::external_load(&sc.disturbances, t);
+        let gen = biped::external_generalized_force(&model, q, f, m);
+        let total: [f64; 6] = std::array::from_fn(|i| tau[i] + gen[i]);
+        biped::constrained_dynamics(
+            &model,
+            &mut data,
+            q,
+            qd,
+            &total,
+            biped::Stabilisation::Baumgarte,
+        )
+        .expect("regular");
+        close(smp.lambda[0], data.lambda[0], "lambda", t);
+        close(smp.lambda[1], data.lambda[1], "lambda", t);
+    }
+}
+
+#[test]
 fn zero_order_hold_matches_continuous_control_at_a_fine_period() {
     let opts = RunOptions {
         duration: Some(0.5),
