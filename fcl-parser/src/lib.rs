@@ -98,7 +98,7 @@ impl Document {
             Some(n) => self
                 .blocks
                 .iter()
-                .find(|b| b.def().name.eq_ignore_ascii_case(n)),
+                .find(|b| b.engine.name().eq_ignore_ascii_case(n)),
         };
         found
             .map(LoweredBlock::def)
@@ -122,14 +122,18 @@ impl Document {
             Some(n) => self
                 .blocks
                 .iter()
-                .position(|b| b.def().name.eq_ignore_ascii_case(n)),
+                .position(|b| b.engine.name().eq_ignore_ascii_case(n)),
         }
     }
 
     fn no_such_block(&self, name: Option<&str>) -> Error {
         Error::NoSuchBlock {
             name: name.unwrap_or("").to_string(),
-            available: self.blocks.iter().map(|b| b.def().name.clone()).collect(),
+            available: self
+                .blocks
+                .iter()
+                .map(|b| b.engine.name().to_string())
+                .collect(),
         }
     }
 }

@@ -6,7 +6,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use std::rc::Rc;
 
 use fuzzy::{
-    Conclusion, Defuzzifier, EngineDef, Expr, Hedge, InputVariable, OutputVariable, Param, Rule,
+    Defuzzifier, EngineDef, Hedge, InputVariable, OutputVariable, Param, ResolvedParam, RuleBase,
     RuleBlock, SNorm, Shape, TNorm, TermDef,
 };
 
@@ -120,6 +120,10 @@ struct Cx<'a> {
     out_terms: Vec<Vec<String>>,
     /// (variable, lowercase term) whose declaration had errors: no follow-up errors for them
     broken: std::collections::HashSet<(String, String)>,
+    /// The rules lowered so far (names resolved to indices).
+    rules: RuleBase,
+    /// Hedges of the literal being lowered (reused).
+    hedges: Vec<Hedge>,
 }
 
 impl Cx<'_> {
@@ -131,11 +135,10 @@ impl Cx<'_> {
         };
         v.map_or(&[], Vec::as_slice)
     }
-    fn find_term(&self, kind: &SymKind, t: &Ident) -> Option<&str> {
+    fn find_term(&self, kind: &SymKind, t: &Ident) -> Option<usize> {
         self.terms_of(kind)
             .iter()
-            .find(|d| d.eq_ignore_ascii_case(t.name))
-            .map(String::as_str)
+            .position(|d| d.eq_ignore_ascii_case(t.name))
     }
     fn term_list(&self, kind: &SymKind) -> String {
         let ts = self.terms_of(kind);
@@ -242,6 +245,8 @@ fn lower_block(
         in_terms: Vec::new(),
         out_terms: Vec::new(),
         broken: Default::default(),
+        rules: RuleBase::new(),
+        hedges: Vec::new(),
     };
     let mut spans = SpanMap::default();
     let mut inputs: Vec<InputVariable> = Vec::new();
@@ -629,7 +634,19 @@ fn lower_block(
         .iter()
         .map(|v| v.terms.iter().map(|t| t.name.clone()).collect())
         .collect();
+    // the blocks' heads (their rules go to `cx.rules`) and, per block, which outputs its
+    // rules conclude
     let mut blocks: Vec<RuleBlock> = Vec::new();
+    let mut concluded: Vec<Vec<bool>> = Vec::new();
+    let n_rules = fb
+        .items
+        .iter()
+        .map(|it| match it {
+            FbItem::RuleBlock(rb) => rb.items.len(),
+            _ => 0,
+        })
+        .sum();
+    cx.rules.reserve(n_rules);
     let mut block_names: HashMap<String, Span> = HashMap::new();
     for item in &fb.items {
         let FbItem::RuleBlock(rb) = item else {
@@ -655,7 +672,8 @@ fn lower_block(
         let mut last_is_and = true;
         // labels are mostly numbers: the key borrows them unless they need lowercasing
         let mut labels: FxMap<std::borrow::Cow<'_, str>, Span> = FxMap::default();
-        spans.rules.push(Vec::new());
+        spans.rules.push(Vec::with_capacity(rb.items.len()));
+        let mut concludes = vec![false; outputs.len()];
         for it in &rb.items {
             let alg = match it {
                 RuleBlockItem::And(a, _) => Some((a, "AND", IEC_AND)),
@@ -710,9 +728,8 @@ fn lower_block(
                             );
                         }
                     }
-                    if let Some(rule) = lower_rule(&mut cx, r) {
+                    if lower_rule(&mut cx, r, &mut concludes) {
                         spans.rules[bi].push(r.span);
-                        block.rules.push(rule);
                     }
                 }
             }
@@ -778,7 +795,11 @@ fn lower_block(
                 }
             }
         }
+        if let Err(e) = cx.rules.end_block(block.clone()) {
+            cx.err(Diagnostic::error(rb.keyword, e.to_string()));
+        }
         blocks.push(block);
+        concluded.push(concludes);
     }
     // ACCU given nowhere for an output that rules conclude → MAX with a warning
     for (oi, o) in outputs.iter().enumerate() {
@@ -787,11 +808,9 @@ fn lower_block(
         }
         let used_by: Vec<&RuleBlock> = blocks
             .iter()
-            .filter(|b| {
-                b.rules
-                    .iter()
-                    .any(|r| r.conclusions.iter().any(|c| c.var == o.name))
-            })
+            .zip(&concluded)
+            .filter(|(_, c)| c[oi])
+            .map(|(b, _)| b)
             .collect();
         if !used_by.is_empty()
             && used_by.iter().all(|b| b.accumulation.is_none())
@@ -808,11 +827,7 @@ fn lower_block(
         let Some(acc) = b.accumulation else { continue };
         for (oi, o) in outputs.iter().enumerate() {
             if let Some((oa, os)) = out_accu[oi] {
-                if oa != acc
-                    && b.rules
-                        .iter()
-                        .any(|r| r.conclusions.iter().any(|c| c.var == o.name))
-                {
+                if oa != acc && concluded[bi][oi] {
                     cx.diags.push(
                         Diagnostic::error(
                             os,
@@ -837,13 +852,14 @@ fn lower_block(
             .map_or(String::new(), |n| n.name.to_string()),
         inputs,
         outputs,
-        rule_blocks: blocks,
+        rule_blocks: Vec::new(),
     };
     if cx.diags.iter().filter(|d| d.is_error()).count() > first_error {
         return None;
     }
     // the engine's own checks (shape constraints, defuzzifier/term compatibility, ranges)
-    match fuzzy::Engine::new(def) {
+    let rules = std::mem::take(&mut cx.rules);
+    match fuzzy::Engine::with_rules(def, rules) {
         Ok(engine) => Some(LoweredBlock {
             engine,
             span: fb.keyword,
@@ -1247,19 +1263,20 @@ fn shape(cx: &mut Cx<'_>, name: &Ident, args: &[Value]) -> Option<(Shape, f64)> 
     Some((s, height))
 }
 
-fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl) -> Option<Rule> {
+/// Lowers a rule into `cx.rules`; returns whether it was added. `concludes[o]` is set for
+/// each output it concludes.
+fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl, concludes: &mut [bool]) -> bool {
     let antecedent = cond(cx, &r.condition);
-    let mut conclusions = Vec::new();
     let mut ok = true;
     for c in &r.conclusions {
         match conclusion(cx, c) {
-            Some(c) => conclusions.push(c),
+            Some(o) => concludes[o] = true,
             None => ok = false,
         }
     }
     let weight = match &r.weight {
         Some(w) => weight(cx, w),
-        None => Some(Param::Value(1.0)),
+        None => Some(ResolvedParam::Value(1.0)),
     };
     if r.weight.is_some() && r.conclusions.len() > 1 {
         if let Some(w) = &r.weight {
@@ -1270,30 +1287,41 @@ fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl) -> Option<Rule> {
             );
         }
     }
-    let (antecedent, weight) = (antecedent?, weight?);
-    if !ok {
-        return None;
-    }
-    Some(Rule {
-        label: r.label.as_ref().map(|l| l.name.to_string()),
-        antecedent,
-        conclusions,
-        weight,
-    })
-}
-
-fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<Param> {
-    let p = param(cx, w, "a weight")?;
-    if let Param::Value(v) = p {
-        if !(0.0..=1.0).contains(&v) {
-            cx.err(Diagnostic::error(
-                w.span(),
-                format!("weight {v} is outside [0, 1]"),
-            ));
-            return None;
+    match weight {
+        Some(w) if antecedent && ok => {
+            match cx.rules.finish_rule(r.label.as_ref().map(|l| l.name), w) {
+                Ok(()) => true,
+                Err(e) => {
+                    cx.err(Diagnostic::error(r.span, e.to_string()));
+                    false
+                }
+            }
+        }
+        _ => {
+            cx.rules.abandon_rule();
+            false
         }
     }
-    Some(p)
+}
+
+fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<ResolvedParam> {
+    let p = param(cx, w, "a weight")?;
+    match p {
+        Param::Value(v) => {
+            if !(0.0..=1.0).contains(&v) {
+                cx.err(Diagnostic::error(
+                    w.span(),
+                    format!("weight {v} is outside [0, 1]"),
+                ));
+                return None;
+            }
+            Some(ResolvedParam::Value(v))
+        }
+        Param::Input(name) => match with_lower(&name, |k| cx.syms.get(k).map(|s| s.kind.clone())) {
+            Some(SymKind::Input(i)) => Some(ResolvedParam::Input(i)),
+            _ => None,
+        },
+    }
 }
 
 fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
@@ -1314,28 +1342,52 @@ fn hedge(cx: &mut Cx<'_>, h: &Ident) -> Option<Hedge> {
     })
 }
 
-fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
+/// Lowers a condition into the pending rule of `cx.rules` (postfix); returns whether it had
+/// no errors. Every part of a chain is lowered (all errors reported) before giving up.
+fn cond(cx: &mut Cx<'_>, c: &Cond) -> bool {
     match &c.kind {
         CondKind::And(v) | CondKind::Or(v) => {
             let is_and = matches!(c.kind, CondKind::And(_));
-            // every part is lowered (all errors reported) before giving up
-            let mut parts = Vec::with_capacity(v.len());
+            let connect = |cx: &mut Cx<'_>| {
+                if is_and {
+                    cx.rules.and();
+                } else {
+                    cx.rules.or();
+                }
+            };
             let mut ok = true;
-            for x in v {
-                match cond(cx, x) {
-                    Some(e) => parts.push(e),
-                    None => ok = false,
+            if v.len() <= LEFT_FOLD_MAX {
+                // left-deep, as written
+                for (k, x) in v.iter().enumerate() {
+                    ok &= cond(cx, x);
+                    if k > 0 {
+                        connect(cx);
+                    }
+                }
+            } else {
+                let after = balanced_connectives(v.len());
+                for (x, &n) in v.iter().zip(&after) {
+                    ok &= cond(cx, x);
+                    for _ in 0..n {
+                        connect(cx);
+                    }
                 }
             }
-            ok.then(|| fold(parts, is_and))
+            ok
         }
-        CondKind::Not(x) => Some(Expr::Not(Box::new(cond(cx, x)?))),
+        CondKind::Not(x) => {
+            let ok = cond(cx, x);
+            cx.rules.not();
+            ok
+        }
         CondKind::Var(id) => match cx.lookup(id) {
             Some(Sym {
-                kind: SymKind::Input(_),
-                name,
+                kind: SymKind::Input(i),
                 ..
-            }) => Some(Expr::Var(name.to_string())),
+            }) => {
+                cx.rules.var(i);
+                true
+            }
             other => {
                 let mut d =
                     Diagnostic::error(id.span, format!("`{}` is not an input variable", id.name))
@@ -1349,7 +1401,7 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
                     ));
                 }
                 cx.err(d);
-                None
+                false
             }
         },
         CondKind::Is { var, hedges, term } => {
@@ -1360,7 +1412,7 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
                         .with_label("not declared in VAR_INPUT")
                         .with_note(format!("the inputs are: {names}")),
                 );
-                return None;
+                return false;
             };
             let SymKind::Input(_) = sym.kind else {
                 cx.err(
@@ -1368,36 +1420,43 @@ fn cond(cx: &mut Cx<'_>, c: &Cond) -> Option<Expr> {
                         .with_label("conditions test inputs")
                         .with_note_at(sym.span, "declared here"),
                 );
-                return None;
+                return false;
             };
             resolve_is(cx, &sym, hedges, term)
         }
     }
 }
 
-fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Option<Expr> {
-    let mut hs = Vec::new();
+fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> bool {
+    let SymKind::Input(input) = sym.kind else {
+        return false;
+    };
+    let mut hs = std::mem::take(&mut cx.hedges);
+    hs.clear();
     for h in hedges {
-        hs.push(hedge(cx, h)?);
+        match hedge(cx, h) {
+            Some(x) => hs.push(x),
+            None => return false,
+        }
     }
-    let term_name = match cx.find_term(&sym.kind, term) {
-        Some(n) => {
-            let n = n.to_string();
-            if n != term.name {
+    let t = match cx.find_term(&sym.kind, term) {
+        Some(t) => {
+            if cx.terms_of(&sym.kind)[t] != term.name {
+                let n = cx.terms_of(&sym.kind)[t].clone();
                 cx.check_spelling(term, &n, term.span);
             }
-            n
+            t
         }
         // fuzzylite: `x is any` has no term
         None if term.is("any") && !cx.terms_of(&sym.kind).is_empty() => {
             hs.push(Hedge::Any);
-            cx.terms_of(&sym.kind)[0].clone()
+            0
         }
         None if cx
             .broken
             .contains(&(sym.name.to_string(), term.name.to_ascii_lowercase())) =>
         {
-            return None
+            return false
         }
         None => {
             let names = cx.term_list(&sym.kind);
@@ -1410,54 +1469,45 @@ fn resolve_is(cx: &mut Cx<'_>, sym: &Sym, hedges: &[Ident], term: &Ident) -> Opt
                 .with_note(format!("the terms of `{}` are: {names}", sym.name))
                 .with_note_at(sym.span, "the variable is declared here"),
             );
-            return None;
+            return false;
         }
     };
     let negated = matches!(hs.first(), Some(Hedge::Not));
-    if negated {
-        hs.remove(0);
-    }
-    Some(Expr::Is {
-        var: sym.name.to_string(),
-        hedges: hs,
-        term: term_name,
-        negated,
-    })
+    let from = usize::from(negated);
+    cx.rules.is(input, t, &hs[from..], negated);
+    cx.hedges = hs;
+    true
 }
 
-/// Folds a chain into binary nodes: left-deep for short chains (as written), balanced for
-/// long ones so that depth stays logarithmic.
-fn fold(mut parts: Vec<Expr>, is_and: bool) -> Expr {
-    let mk = |a: Expr, b: Expr| {
-        if is_and {
-            Expr::And(Box::new(a), Box::new(b))
-        } else {
-            Expr::Or(Box::new(a), Box::new(b))
-        }
-    };
-    if parts.len() <= LEFT_FOLD_MAX {
-        let mut it = parts.into_iter();
-        let first = it.next().unwrap_or(Expr::Var(String::new()));
-        return it.fold(first, mk);
-    }
-    while parts.len() > 1 {
-        let mut next = Vec::with_capacity(parts.len() / 2 + 1);
-        let mut it = parts.into_iter();
+/// For a chain of `n` parts folded into a balanced tree (pairs of neighbours, round after
+/// round, so that depth stays logarithmic), how many connectives follow each part in
+/// postfix order: a connective comes right after the last part of its right operand.
+fn balanced_connectives(n: usize) -> Vec<usize> {
+    let mut after = vec![0; n];
+    // each subtree of the current round, by its last part
+    let mut last: Vec<usize> = (0..n).collect();
+    while last.len() > 1 {
+        let mut next = Vec::with_capacity(last.len() / 2 + 1);
+        let mut it = last.into_iter();
         while let Some(a) = it.next() {
             match it.next() {
-                Some(b) => next.push(mk(a, b)),
+                Some(b) => {
+                    after[b] += 1;
+                    next.push(b);
+                }
                 None => next.push(a),
             }
         }
-        parts = next;
+        last = next;
     }
-    parts.pop().unwrap_or(Expr::Var(String::new()))
+    after
 }
 
 /// Chains up to this long lower to a left-deep tree (what the text says).
 pub const LEFT_FOLD_MAX: usize = 32;
 
-fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
+/// Lowers a subconclusion into the pending rule; returns its output's index.
+fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<usize> {
     let Some(sym) = cx.lookup(&c.var) else {
         let names = cx.names_of(|k| matches!(k, SymKind::Output(_)));
         cx.err(
@@ -1467,7 +1517,7 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         );
         return None;
     };
-    let SymKind::Output(_) = sym.kind else {
+    let SymKind::Output(output) = sym.kind else {
         cx.err(
             Diagnostic::error(
                 c.var.span,
@@ -1485,7 +1535,7 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         );
         return None;
     };
-    let found = cx.find_term(&sym.kind, term).map(str::to_string);
+    let found = cx.find_term(&sym.kind, term);
     if found.is_none()
         && cx
             .broken
@@ -1493,7 +1543,7 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
     {
         return None;
     }
-    let Some(tn) = found else {
+    let Some(t) = found else {
         let names = cx.term_list(&sym.kind);
         cx.err(
             Diagnostic::error(
@@ -1506,23 +1556,22 @@ fn conclusion(cx: &mut Cx<'_>, c: &Subconclusion) -> Option<Conclusion> {
         );
         return None;
     };
-    if tn != term.name {
-        cx.check_spelling(term, &tn, term.span);
+    if cx.terms_of(&sym.kind)[t] != term.name {
+        let n = cx.terms_of(&sym.kind)[t].clone();
+        cx.check_spelling(term, &n, term.span);
     }
-    let mut hs = Vec::new();
+    let mut hs = std::mem::take(&mut cx.hedges);
+    hs.clear();
     for h in &c.hedges {
         hs.push(hedge(cx, h)?);
     }
     let weight = match &c.weight {
         Some(w) => weight(cx, w)?,
-        None => Param::Value(1.0),
+        None => ResolvedParam::Value(1.0),
     };
-    Some(Conclusion {
-        var: sym.name.to_string(),
-        hedges: hs,
-        term: tn,
-        weight,
-    })
+    cx.rules.conclusion(output, t, &hs, weight);
+    cx.hedges = hs;
+    Some(output)
 }
 
 const TNORM_NAMES: &str =

@@ -1,7 +1,7 @@
 //! The engine definition ([`EngineDef`]) and its validated, index-resolved form ([`Engine`]).
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use serde::{Deserialize, Serialize};
 
@@ -10,7 +10,8 @@ use crate::error::{Error, RuleLoc, RulePart};
 use crate::eval::Evaluator;
 use crate::hedge::Hedge;
 use crate::norm::{SNorm, TNorm};
-use crate::rule::{Expr, RuleBlock};
+use crate::rule::RuleBlock;
+use crate::rulebase::{NameIndex, Op, ResolvedParam, RuleBase};
 use crate::term::{check, Kind, Mf, Param, TermDef};
 use crate::variable::{Defuzzifier, InputVariable, OutputVariable};
 
@@ -222,40 +223,31 @@ pub(crate) struct FlatConcl {
 /// The flat form of the block's plain rules, and the indices of the other rules.
 fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
     let plain = |l: &Lit| !l.negated && l.hedges.is_empty();
-    let mut keyed = Vec::with_capacity(rules.len());
+    // Constant weights and unhedged conclusions only (hedged conclusions are rare; they
+    // keep the general path).
+    let flat_weights = |r: &CRule| {
+        matches!(r.weight, Weight::Const(_))
+            && r.conclusions
+                .iter()
+                .all(|c| matches!(c.weight, Weight::Const(_)) && c.hedges.is_empty())
+    };
+    let mut keyed: Vec<(u32, u32, u32)> = Vec::with_capacity(rules.len());
     let mut rest = Vec::new();
     for (i, r) in rules.iter().enumerate() {
-        let flat_weights = |r: &CRule| -> Option<(f64, Vec<f64>)> {
-            let Weight::Const(w) = r.weight else {
-                return None;
-            };
-            let mut cw = Vec::with_capacity(r.conclusions.len());
-            for c in r.conclusions.iter() {
-                let Weight::Const(x) = c.weight else {
-                    return None;
-                };
-                if !c.hedges.is_empty() {
-                    // Hedged conclusions are rare; they keep the general path.
-                    return None;
-                }
-                cw.push(x);
-            }
-            Some((w, cw))
-        };
-        let (Antecedent::Conj(lits), Some((w, cw))) = (&r.antecedent, flat_weights(r)) else {
+        let Antecedent::Conj(lits) = &r.antecedent else {
             rest.push(i);
             continue;
         };
-        if !lits.iter().all(plain) {
+        if !flat_weights(r) || !lits.iter().all(plain) {
             rest.push(i);
             continue;
         }
         let first = lits[0].term as u32;
         let second = lits.get(1).map_or(NO_TERM, |l| l.term as u32);
-        keyed.push((first, second, i, w, cw));
+        keyed.push((first, second, i as u32));
     }
-    // Stable sort keeps rule order within a group.
-    keyed.sort_by_key(|k| (k.0, k.1));
+    // The rule index breaks ties: rule order is kept within a group.
+    keyed.sort_unstable();
     let mut flat = Flat {
         groups: Box::new([]),
         subs: Box::new([]),
@@ -263,9 +255,20 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
         lits: Box::new([]),
         concls: Box::new([]),
     };
-    let (mut groups, mut subs, mut frules, mut flits, mut fconcls) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (first, second, i, w, cw) in keyed {
+    let n = keyed.len();
+    let (mut groups, mut subs, mut frules, mut flits, mut fconcls) = (
+        Vec::new(),
+        Vec::new(),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let konst = |w: Weight| match w {
+        Weight::Const(x) => x,
+        Weight::Input(_) => 1.0,
+    };
+    for (first, second, i) in keyed {
+        let i = i as usize;
         if groups.last().is_none_or(|g: &FlatGroup| g.term != first) {
             groups.push(FlatGroup {
                 term: first,
@@ -287,11 +290,11 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
         let l0 = flits.len() as u32;
         flits.extend(lits.iter().skip(2).map(|l| l.term as u32));
         let c0 = fconcls.len() as u32;
-        for (ci, (c, x)) in r.conclusions.iter().zip(cw).enumerate() {
+        for (ci, c) in r.conclusions.iter().enumerate() {
             fconcls.push(FlatConcl {
                 output: c.output as u32,
                 term: c.term as u32,
-                weight: x,
+                weight: konst(c.weight),
                 index: ci as u32,
                 // Set once the outputs' plans are known.
                 gterm: 0,
@@ -301,7 +304,7 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
         frules.push(FlatRule {
             rule: i as u32,
             lits: (l0, flits.len() as u32),
-            weight: w,
+            weight: konst(r.weight),
             concls: (c0, fconcls.len() as u32),
         });
         subs.last_mut()?.rules.1 = frules.len() as u32;
@@ -402,7 +405,14 @@ pub(crate) struct Binding {
 
 #[derive(Debug)]
 pub(crate) struct Inner {
+    /// The definition; without its rule blocks when `rules` holds them.
     pub def: EngineDef,
+    /// The rules of an engine built by [`Engine::with_rules`]: the named rule blocks of
+    /// [`Engine::def`] are made from them on first use only (a large rule base loads
+    /// without one `String` per name).
+    pub rules: Option<RuleBase>,
+    /// `def` with the rule blocks made from `rules`.
+    pub full: OnceLock<EngineDef>,
     pub inputs: Vec<CInput>,
     pub outputs: Vec<COutput>,
     pub in_terms: Vec<Mf>,
@@ -472,20 +482,58 @@ impl Engine {
     /// - [`Error::UnknownVariable`], [`Error::UnknownTerm`], [`Error::InvalidWeight`],
     ///   [`Error::UnknownWeight`], [`Error::EmptyConclusion`], [`Error::ExpressionTooDeep`].
     pub fn new(def: EngineDef) -> Result<Engine, Error> {
-        Compiler::default().compile(def)
+        Compiler::default().compile(def, None)
     }
 
-    /// The definition this engine was built from.
+    /// Validates a definition whose rules are given as a [`RuleBase`] (names resolved to
+    /// indices into `def`'s inputs and outputs) and builds the engine. The named rule
+    /// blocks of [`Engine::def`] are made from the rule base when first asked for.
+    ///
+    /// # Errors
+    /// As [`Engine::new`], and [`Error::MalformedRules`] if `def` has rule blocks of its
+    /// own or an index of `rules` is out of range.
+    pub fn with_rules(def: EngineDef, rules: RuleBase) -> Result<Engine, Error> {
+        if !def.rule_blocks.is_empty() {
+            return Err(Error::MalformedRules {
+                reason: "a definition given with a rule base must have no rule blocks",
+            });
+        }
+        Compiler::default().compile(def, Some(rules))
+    }
+
+    /// The definition this engine was built from (for an engine built by
+    /// [`Engine::with_rules`], made on the first call).
     pub fn def(&self) -> &EngineDef {
-        &self.inner.def
+        let inner = &*self.inner;
+        match &inner.rules {
+            None => &inner.def,
+            Some(rules) => inner.full.get_or_init(|| {
+                let mut d = inner.def.clone();
+                d.rule_blocks = rules.to_blocks(&inner.def);
+                d
+            }),
+        }
+    }
+
+    /// The engine's name (without making the rule blocks of [`Engine::def`]).
+    pub fn name(&self) -> &str {
+        &self.inner.def.name
     }
 
     /// The definition this engine was built from, by value: moved out when this is the
     /// only handle to the engine (no clone of a large rule base), cloned otherwise.
     pub fn into_def(self) -> EngineDef {
         match Arc::try_unwrap(self.inner) {
-            Ok(inner) => inner.def,
-            Err(shared) => shared.def.clone(),
+            Ok(inner) => match (inner.rules, inner.full.into_inner()) {
+                (None, _) => inner.def,
+                (Some(_), Some(full)) => full,
+                (Some(rules), None) => {
+                    let mut d = inner.def;
+                    d.rule_blocks = rules.to_blocks(&d);
+                    d
+                }
+            },
+            Err(shared) => Engine { inner: shared }.def().clone(),
         }
     }
 
@@ -570,7 +618,7 @@ struct Compiler {
     bindings: Vec<Binding>,
 }
 
-fn loc(def: &EngineDef, b: usize, r: usize) -> Box<RuleLoc> {
+pub(crate) fn loc(def: &EngineDef, b: usize, r: usize) -> Box<RuleLoc> {
     let block = &def.rule_blocks[b];
     Box::new(RuleLoc {
         block: b,
@@ -581,7 +629,7 @@ fn loc(def: &EngineDef, b: usize, r: usize) -> Box<RuleLoc> {
 }
 
 impl Compiler {
-    fn compile(mut self, def: EngineDef) -> Result<Engine, Error> {
+    fn compile(mut self, def: EngineDef, given: Option<RuleBase>) -> Result<Engine, Error> {
         // Names.
         let mut input_index = HashMap::new();
         let mut output_index = HashMap::new();
@@ -607,7 +655,11 @@ impl Compiler {
             }
         }
         let mut block_names = HashMap::new();
-        for b in &def.rule_blocks {
+        let heads: Vec<&RuleBlock> = match &given {
+            None => def.rule_blocks.iter().collect(),
+            Some(base) => base.blocks.iter().map(|(b, _)| b).collect(),
+        };
+        for b in heads {
             if !b.name.is_empty() && block_names.insert(b.name.as_str(), ()).is_some() {
                 return Err(Error::DuplicateRuleBlock {
                     name: b.name.clone(),
@@ -728,12 +780,30 @@ impl Compiler {
         }
 
         // Rule blocks.
-        let mut blocks = Vec::with_capacity(def.rule_blocks.len());
         let mut accu: Vec<Option<SNorm>> = def.outputs.iter().map(|o| o.accumulation).collect();
+        let (base, keep_rules) = match given {
+            Some(base) => (base, true),
+            None => {
+                // Resolve the names first, with the checks of the rules in their usual
+                // order; the compilation below then only sees valid indices.
+                let mut base = RuleBase::new();
+                base.reserve(def.rule_blocks.iter().map(|b| b.rules.len()).sum());
+                let index = NameIndex {
+                    inputs: &input_index,
+                    outputs: &output_index,
+                };
+                for (bi, b) in def.rule_blocks.iter().enumerate() {
+                    base.push_named_block(&def, &index, &mut accu, bi, b)?;
+                }
+                (base, false)
+            }
+        };
+        let mut blocks = Vec::with_capacity(base.blocks.len());
         let mut hedged = vec![false; def.outputs.len()];
         let mut acts: Vec<Vec<TNorm>> = vec![Vec::new(); def.outputs.len()];
         let mut offset = 0;
-        for (bi, b) in def.rule_blocks.iter().enumerate() {
+        let mut scratch = Scratch::default();
+        for (bi, (b, _)) in base.blocks.iter().enumerate() {
             if b.or != b.and.dual() {
                 return Err(Error::MismatchedNorms {
                     block: bi,
@@ -743,66 +813,58 @@ impl Compiler {
                     expected: b.and.dual(),
                 });
             }
-            let mut rules = Vec::with_capacity(b.rules.len());
-            for (ri, r) in b.rules.iter().enumerate() {
-                let l = || loc(&def, bi, ri);
-                check_depth(&r.antecedent).map_err(|()| Error::ExpressionTooDeep {
-                    loc: l(),
-                    max: MAX_EXPR_DEPTH,
-                })?;
-                let tree = self.expr(&def, &r.antecedent, &input_index, bi, ri)?;
-                let antecedent = classify(tree);
-                let rule_weight = weight(&r.weight, &input_index).map_err(|e| match e {
+            let range = base.block_rules(bi);
+            let n_rules = range.len();
+            let mut rules = Vec::with_capacity(n_rules);
+            for (ri, r) in base.rules[range].iter().enumerate() {
+                let l = || base_loc(&base, bi, ri);
+                let antecedent =
+                    antecedent(&base, r, &inputs, &mut scratch).map_err(|e| match e {
+                        AErr::Deep => Error::ExpressionTooDeep {
+                            loc: l(),
+                            max: MAX_EXPR_DEPTH,
+                        },
+                        AErr::Malformed(reason) => Error::MalformedRules { reason },
+                    })?;
+                let rule_weight = check_weight(r.weight, inputs.len()).map_err(|e| match e {
                     WErr::Range(w) => Error::InvalidWeight {
                         loc: l(),
                         part: RulePart::Weight,
                         weight: w,
                     },
-                    WErr::Name(name) => Error::UnknownWeight {
-                        loc: l(),
-                        part: RulePart::Weight,
-                        name,
+                    WErr::Index => Error::MalformedRules {
+                        reason: "weight input index out of range",
                     },
                 })?;
-                if r.conclusions.is_empty() {
+                let concls = &base.concls[r.concls.0 as usize..r.concls.1 as usize];
+                if concls.is_empty() {
                     return Err(Error::EmptyConclusion { loc: l() });
                 }
-                let mut conclusions = Vec::with_capacity(r.conclusions.len());
-                for (ci, c) in r.conclusions.iter().enumerate() {
+                let mut conclusions = Vec::with_capacity(concls.len());
+                for (ci, c) in concls.iter().enumerate() {
                     let part = RulePart::Conclusion(ci);
-                    let Some(&o) = output_index.get(&c.var) else {
-                        return Err(Error::UnknownVariable {
-                            loc: l(),
-                            part,
-                            kind: "output",
-                            name: c.var.clone(),
+                    let o = c.output as usize;
+                    let t = c.term as usize;
+                    if o >= outputs.len() || t >= outputs[o].n_terms {
+                        return Err(Error::MalformedRules {
+                            reason: "output or output term index out of range",
                         });
-                    };
-                    let Some(t) = def.outputs[o].terms.iter().position(|t| t.name == c.term) else {
-                        return Err(Error::UnknownTerm {
-                            loc: l(),
-                            part,
-                            variable: c.var.clone(),
-                            term: c.term.clone(),
-                        });
-                    };
-                    let w = weight(&c.weight, &input_index).map_err(|e| match e {
+                    }
+                    let w = check_weight(c.weight, inputs.len()).map_err(|e| match e {
                         WErr::Range(w) => Error::InvalidWeight {
                             loc: l(),
                             part,
                             weight: w,
                         },
-                        WErr::Name(name) => Error::UnknownWeight {
-                            loc: l(),
-                            part,
-                            name,
+                        WErr::Index => Error::MalformedRules {
+                            reason: "weight input index out of range",
                         },
                     })?;
                     if let Some(s) = b.accumulation {
                         match accu[o] {
                             Some(prev) if prev != s => {
                                 return Err(Error::ConflictingAccumulation {
-                                    variable: c.var.clone(),
+                                    variable: def.outputs[o].name.clone(),
                                     first: prev,
                                     second: s,
                                 })
@@ -810,7 +872,11 @@ impl Compiler {
                             _ => accu[o] = Some(s),
                         }
                     }
-                    hedged[o] |= !c.hedges.is_empty();
+                    let hedges = base
+                        .hedges
+                        .get(c.hedges.0 as usize..c.hedges.1 as usize)
+                        .unwrap_or(&[]);
+                    hedged[o] |= !hedges.is_empty();
                     if !acts[o].contains(&b.activation) {
                         acts[o].push(b.activation);
                     }
@@ -819,7 +885,7 @@ impl Compiler {
                         output: o,
                         term: t,
                         weight: w,
-                        hedges: c.hedges.clone().into_boxed_slice(),
+                        hedges: hedges.into(),
                     });
                 }
                 rules.push(CRule {
@@ -828,7 +894,7 @@ impl Compiler {
                     conclusions: conclusions.into_boxed_slice(),
                 });
             }
-            let (groups, ungrouped) = group_rules(&rules);
+            let (groups, ungrouped) = group_rules(&rules, self.in_terms.len());
             let flat = flatten(&rules);
             blocks.push(CBlock {
                 and: b.and,
@@ -841,7 +907,7 @@ impl Compiler {
                 ungrouped,
                 flat,
             });
-            offset += b.rules.len();
+            offset += n_rules;
         }
 
         for (o, out) in outputs.iter_mut().enumerate() {
@@ -911,6 +977,8 @@ impl Compiler {
             input_index,
             output_index,
             def,
+            rules: keep_rules.then_some(base),
+            full: OnceLock::new(),
         };
         Ok(Engine {
             inner: Arc::new(inner),
@@ -1016,123 +1084,175 @@ impl Compiler {
         }
         Ok(any_variable)
     }
+}
 
-    fn expr(
-        &self,
-        def: &EngineDef,
-        e: &Expr,
-        inputs: &HashMap<String, usize>,
-        bi: usize,
-        ri: usize,
-    ) -> Result<CExpr, Error> {
-        Ok(match e {
-            Expr::Is {
-                var,
-                hedges,
-                term,
-                negated,
-            } => {
-                let Some(&i) = inputs.get(var) else {
-                    return Err(Error::UnknownVariable {
-                        loc: loc(def, bi, ri),
-                        part: RulePart::Antecedent,
-                        kind: "input",
-                        name: var.clone(),
-                    });
-                };
-                let Some(t) = def.inputs[i].terms.iter().position(|t| &t.name == term) else {
-                    return Err(Error::UnknownTerm {
-                        loc: loc(def, bi, ri),
-                        part: RulePart::Antecedent,
-                        variable: var.clone(),
-                        term: term.clone(),
-                    });
-                };
-                // Term offsets of earlier inputs.
-                let start: usize = def.inputs[..i].iter().map(|v| v.terms.len()).sum();
-                CExpr::Lit(Lit {
-                    term: start + t,
-                    hedges: hedges.clone().into_boxed_slice(),
-                    negated: *negated,
-                })
-            }
-            Expr::Var(var) => {
-                let Some(&i) = inputs.get(var) else {
-                    return Err(Error::UnknownVariable {
-                        loc: loc(def, bi, ri),
-                        part: RulePart::Antecedent,
-                        kind: "input",
-                        name: var.clone(),
-                    });
-                };
-                CExpr::Var(i)
-            }
-            Expr::Not(a) => CExpr::Not(Box::new(self.expr(def, a, inputs, bi, ri)?)),
-            Expr::And(a, b) => CExpr::And(
-                Box::new(self.expr(def, a, inputs, bi, ri)?),
-                Box::new(self.expr(def, b, inputs, bi, ri)?),
-            ),
-            Expr::Or(a, b) => CExpr::Or(
-                Box::new(self.expr(def, a, inputs, bi, ri)?),
-                Box::new(self.expr(def, b, inputs, bi, ri)?),
-            ),
+/// The location of rule `r` of block `b` of a rule base, for errors.
+fn base_loc(base: &RuleBase, b: usize, r: usize) -> Box<RuleLoc> {
+    let rule = base.block_rules(b).start + r;
+    Box::new(RuleLoc {
+        block: b,
+        block_name: base.blocks[b].0.name.clone(),
+        rule: r,
+        label: base.label(&base.rules[rule]).map(str::to_string),
+    })
+}
+
+/// Buffers reused from rule to rule.
+#[derive(Default)]
+struct Scratch {
+    depths: Vec<usize>,
+    trees: Vec<CExpr>,
+}
+
+enum AErr {
+    Deep,
+    Malformed(&'static str),
+}
+
+/// Compiles the postfix antecedent of `r`: checks indices and depth, and recognises plain
+/// conjunctions and disjunctions of literals without building a tree.
+fn antecedent(
+    base: &RuleBase,
+    r: &crate::rulebase::RRule,
+    inputs: &[CInput],
+    scratch: &mut Scratch,
+) -> Result<Antecedent, AErr> {
+    let ops = base
+        .ops
+        .get(r.ops.0 as usize..r.ops.1 as usize)
+        .ok_or(AErr::Malformed("antecedent out of range"))?;
+    let lit = |input: u32, term: u32, hedges: (u32, u32), negated: bool| {
+        let v = inputs
+            .get(input as usize)
+            .ok_or(AErr::Malformed("input index out of range"))?;
+        if term as usize >= v.n_terms {
+            return Err(AErr::Malformed("input term index out of range"));
+        }
+        let hedges = base
+            .hedges
+            .get(hedges.0 as usize..hedges.1 as usize)
+            .ok_or(AErr::Malformed("hedges out of range"))?;
+        Ok(Lit {
+            term: v.term_start + term as usize,
+            hedges: hedges.into(),
+            negated,
         })
-    }
-}
-
-/// Rejects expressions nested deeper than [`MAX_EXPR_DEPTH`] without recursing.
-fn check_depth(e: &Expr) -> Result<(), ()> {
-    let mut stack = vec![(e, 1usize)];
-    while let Some((e, d)) = stack.pop() {
+    };
+    // Depth check (and well-formedness) in one pass over the operations.
+    let depths = &mut scratch.depths;
+    depths.clear();
+    let (mut ands, mut ors, mut others) = (0usize, 0usize, 0usize);
+    for op in ops {
+        let d = match op {
+            Op::Is { .. } | Op::Var(_) => {
+                others += usize::from(matches!(op, Op::Var(_)));
+                1
+            }
+            Op::Not => {
+                others += 1;
+                depths
+                    .pop()
+                    .ok_or(AErr::Malformed("NOT without an operand"))?
+                    + 1
+            }
+            Op::And | Op::Or => {
+                if *op == Op::And {
+                    ands += 1;
+                } else {
+                    ors += 1;
+                }
+                let b = depths.pop();
+                let a = depths.pop();
+                match (a, b) {
+                    (Some(a), Some(b)) => a.max(b) + 1,
+                    _ => return Err(AErr::Malformed("AND/OR without two operands")),
+                }
+            }
+        };
         if d > MAX_EXPR_DEPTH {
-            return Err(());
+            return Err(AErr::Deep);
         }
-        match e {
-            Expr::Is { .. } | Expr::Var(_) => {}
-            Expr::Not(a) => stack.push((a, d + 1)),
-            Expr::And(a, b) | Expr::Or(a, b) => {
-                stack.push((a, d + 1));
-                stack.push((b, d + 1));
+        depths.push(d);
+    }
+    if depths.len() != 1 {
+        return Err(AErr::Malformed(
+            "an antecedent must be exactly one expression",
+        ));
+    }
+    if others == 0 && (ors == 0 || ands == 0) {
+        // Only literals and one connective: in postfix order the literals are the leaves
+        // from left to right, whatever the shape of the tree.
+        let mut lits = Vec::with_capacity(ops.len() - ands - ors);
+        for op in ops {
+            if let Op::Is {
+                input,
+                term,
+                hedges,
+                negated,
+            } = *op
+            {
+                lits.push(lit(input, term, hedges, negated)?);
             }
         }
+        let lits = lits.into_boxed_slice();
+        return Ok(if ors == 0 {
+            Antecedent::Conj(lits)
+        } else {
+            Antecedent::Disj(lits)
+        });
     }
-    Ok(())
+    let trees = &mut scratch.trees;
+    trees.clear();
+    let pop = |t: &mut Vec<CExpr>| t.pop().ok_or(AErr::Malformed("missing operand"));
+    for op in ops {
+        let e = match *op {
+            Op::Is {
+                input,
+                term,
+                hedges,
+                negated,
+            } => CExpr::Lit(lit(input, term, hedges, negated)?),
+            Op::Var(i) => {
+                if i as usize >= inputs.len() {
+                    return Err(AErr::Malformed("input index out of range"));
+                }
+                CExpr::Var(i as usize)
+            }
+            Op::Not => CExpr::Not(Box::new(pop(trees)?)),
+            Op::And | Op::Or => {
+                let b = pop(trees)?;
+                let a = pop(trees)?;
+                if *op == Op::And {
+                    CExpr::And(Box::new(a), Box::new(b))
+                } else {
+                    CExpr::Or(Box::new(a), Box::new(b))
+                }
+            }
+        };
+        trees.push(e);
+    }
+    Ok(Antecedent::Tree(pop(trees)?))
 }
 
-fn collect(e: &CExpr, and: bool, out: &mut Vec<Lit>) -> bool {
-    match e {
-        CExpr::Lit(l) => {
-            out.push(l.clone());
-            true
-        }
-        CExpr::And(a, b) if and => collect(a, and, out) && collect(b, and, out),
-        CExpr::Or(a, b) if !and => collect(a, and, out) && collect(b, and, out),
-        _ => false,
-    }
-}
-
-fn classify(e: CExpr) -> Antecedent {
-    let mut lits = Vec::new();
-    if collect(&e, true, &mut lits) {
-        return Antecedent::Conj(lits.into_boxed_slice());
-    }
-    lits.clear();
-    if collect(&e, false, &mut lits) {
-        return Antecedent::Disj(lits.into_boxed_slice());
-    }
-    Antecedent::Tree(e)
-}
-
-fn group_rules(rules: &[CRule]) -> (Box<[Group]>, Box<[usize]>) {
+/// Groups the conjunctive rules by their first literal; `n_terms` is the number of input
+/// terms (the range of literal indices).
+fn group_rules(rules: &[CRule], n_terms: usize) -> (Box<[Group]>, Box<[usize]>) {
     let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    // Term → its group, so grouping stays linear in the number of rules.
+    let mut group_of: Vec<usize> = vec![usize::MAX; n_terms];
     let mut ungrouped = Vec::new();
     for (i, r) in rules.iter().enumerate() {
         match &r.antecedent {
             Antecedent::Conj(lits) if lits[0].keeps_zero() => {
                 let t = lits[0].term;
-                match groups.iter_mut().find(|g| g.0 == t) {
-                    Some(g) => g.1.push(i),
-                    None => groups.push((t, vec![i])),
+                match group_of.get(t).copied() {
+                    Some(g) if g != usize::MAX => groups[g].1.push(i),
+                    _ => {
+                        if let Some(slot) = group_of.get_mut(t) {
+                            *slot = groups.len();
+                        }
+                        groups.push((t, vec![i]));
+                    }
                 }
             }
             _ => ungrouped.push(i),
@@ -1152,16 +1272,16 @@ fn group_rules(rules: &[CRule]) -> (Box<[Group]>, Box<[usize]>) {
 
 enum WErr {
     Range(f64),
-    Name(String),
+    Index,
 }
 
-fn weight(p: &Param, inputs: &HashMap<String, usize>) -> Result<Weight, WErr> {
+fn check_weight(p: ResolvedParam, n_inputs: usize) -> Result<Weight, WErr> {
     match p {
-        Param::Value(w) if w.is_finite() && (0.0..=1.0).contains(w) => Ok(Weight::Const(*w)),
-        Param::Value(w) => Err(WErr::Range(*w)),
-        Param::Input(name) => inputs
-            .get(name)
-            .map(|&i| Weight::Input(i))
-            .ok_or_else(|| WErr::Name(name.clone())),
+        ResolvedParam::Value(w) if w.is_finite() && (0.0..=1.0).contains(&w) => {
+            Ok(Weight::Const(w))
+        }
+        ResolvedParam::Value(w) => Err(WErr::Range(w)),
+        ResolvedParam::Input(i) if i < n_inputs => Ok(Weight::Input(i)),
+        ResolvedParam::Input(_) => Err(WErr::Index),
     }
 }

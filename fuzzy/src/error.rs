@@ -222,6 +222,13 @@ pub enum Error {
         /// The limit.
         max: usize,
     },
+    /// A [`crate::RuleBase`] was built inconsistently (an index out of range, an operator
+    /// without operands, a definition with rule blocks of its own passed with it).
+    #[error("malformed rule base: {reason}")]
+    MalformedRules {
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// An input value is NaN or infinite.
     #[error("input `{variable}` is {value}, not a finite number")]
     NonFiniteInput {
