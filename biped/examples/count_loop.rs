@@ -11,8 +11,9 @@
 //! swapped HLC + 6 LLC controller), `pd N` (N RK4 steps under a saturated PD law: the
 //! dynamics-only floor), `step N` (N closed-loop RK4 steps with the controller in every
 //! stage and projection after each step, as `scenarios/paper-swapped.toml`) and `sim N`
-//! (the whole `paper-swapped.toml` run shortened to N ms). Run a mode twice with different
-//! counts and divide the difference of the totals by the difference of the counts.
+//! (the whole `paper-swapped.toml` run shortened to N ms); `hlc N` and `llc N` evaluate one
+//! shipped engine alone. Run a mode twice with different counts and divide the difference
+//! of the totals by the difference of the counts.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -133,6 +134,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     MemStack::new(&mut buf),
                 );
                 check += black_box(rhs[(0, 0)]);
+            }
+        }
+        "hlc" | "llc" => {
+            // One engine alone: the HLC at a G position, or one joint's LLC.
+            use biped::controller::{FclSource, BUILTIN_HLC, BUILTIN_LLC_SWAPPED};
+            let text = if mode == "hlc" {
+                BUILTIN_HLC
+            } else {
+                BUILTIN_LLC_SWAPPED
+            };
+            let engine = fuzzy::Engine::new(FclSource::builtin(&mode, text).parse()?)?;
+            let mut ev = engine.evaluator();
+            let mut out = vec![0.0; engine.num_outputs()];
+            for k in 0..n {
+                let x = (k % 97) as f64 / 97.0;
+                if mode == "hlc" {
+                    ev.evaluate(black_box(&[0.2 + 0.2 * x]), &mut out)?;
+                } else {
+                    ev.evaluate(black_box(&[0.4 * x - 0.2, 0.3 - 0.6 * x]), &mut out)?;
+                }
+                check += black_box(out[0]);
             }
         }
         "sim" => {
