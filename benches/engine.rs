@@ -5,7 +5,7 @@
 //! space, so the count of fired rules varies as in real use.
 
 use criterion::{criterion_main, BatchSize, Criterion};
-use fuzzy::samples::{grid3, pd, tipper};
+use fuzzy::samples::{grid3, llc, pd, tipper};
 use fuzzy::EngineDef;
 use std::hint::black_box;
 
@@ -56,6 +56,7 @@ fn engines(c: &mut Criterion) {
     bench(c, "a_pd_2x5_25_rules", pd(), -1.0, 1.0);
     bench(c, "b_tipper_3_inputs", tipper(), 0.0, 10.0);
     bench(c, "c_grid_3x5_125_rules", grid3(), -1.0, 1.0);
+    bench(c, "d_biped_llc_point_lists", llc(), -1.0, 1.0);
 }
 
 // criterion_group! generates an undocumented public function.

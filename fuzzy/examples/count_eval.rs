@@ -11,7 +11,7 @@
 //! difference of the counts to get instructions per evaluation. The input rows are the
 //! same fixed pseudo-random sweep as `benches/engine.rs`.
 
-use fuzzy::samples::{grid3, pd, tipper};
+use fuzzy::samples::{grid3, llc, pd, tipper};
 use std::hint::black_box;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,7 +22,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "pd" => (pd(), -1.0, 1.0),
         "tipper" => (tipper(), 0.0, 10.0),
         "grid3" => (grid3(), -1.0, 1.0),
-        other => return Err(format!("unknown engine {other}: pd, tipper or grid3").into()),
+        // Beyond the position universe (±π/4) on purpose: errors do leave it.
+        "llc" => (llc(), -1.0, 1.0),
+        other => return Err(format!("unknown engine {other}: pd, tipper, grid3 or llc").into()),
     };
     let engine = def.build()?;
     let dims = engine.num_inputs();

@@ -69,6 +69,8 @@ pub(crate) struct Scratch {
     pieces: Vec<Piece>,
     slot_min: Vec<f64>,
     slot_prod: Vec<f64>,
+    /// Per term, `(scale, cap)` of its activation (scale 0: inactive).
+    src: Vec<(f64, f64)>,
     samples: Vec<f64>,
     spikes: Vec<f64>,
 }
@@ -98,6 +100,7 @@ impl Scratch {
         if self.slot_min.len() < n_terms {
             self.slot_min.resize(n_terms, 0.0);
             self.slot_prod.resize(n_terms, 0.0);
+            self.src.resize(n_terms, (0.0, 0.0));
         }
         grow(&mut self.samples, resolution);
         grow(&mut self.spikes, spikes);
@@ -597,6 +600,9 @@ pub(crate) struct Cells {
     lines: Box<[Line]>,
     /// No cell has more than [`SMALL`] lines.
     small: bool,
+    /// Per term, the cells `[first, end)` that have a line of it: only those of active
+    /// terms are visited.
+    spans: Box<[(u32, u32)]>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -670,10 +676,19 @@ impl Cells {
             }
         }
         let small = cells.iter().all(|c| (c.end - c.start) as usize <= SMALL);
+        let mut spans = vec![(u32::MAX, 0u32); verts.len()];
+        for (ci, c) in cells.iter().enumerate() {
+            for l in &lines[c.start as usize..c.end as usize] {
+                let sp = &mut spans[l.term as usize];
+                sp.0 = sp.0.min(ci as u32);
+                sp.1 = ci as u32 + 1;
+            }
+        }
         Cells {
             cells: cells.into_boxed_slice(),
             lines: lines.into_boxed_slice(),
             small,
+            spans: spans.into_boxed_slice(),
         }
     }
 
@@ -734,34 +749,45 @@ pub(crate) fn defuzzify_direct(
     let cells = o.cells?;
     let n = o.terms.len();
     let clip = act == TNorm::Min;
-    let mut any = false;
-    for (((&d, mf), m), p) in degrees
-        .iter()
-        .zip(o.terms)
-        .zip(&mut s.slot_min[..n])
-        .zip(&mut s.slot_prod[..n])
-    {
-        any |= d > 0.0;
-        (*m, *p) = if d <= 0.0 {
-            (0.0, 0.0)
-        } else if clip && d < mf.height {
-            (d, 0.0)
-        } else if clip {
-            // A clip at or above the height changes nothing.
-            (0.0, 1.0)
+    let (mut c0, mut c1) = (u32::MAX, 0u32);
+    let src = &mut s.src[..n];
+    let (terms, spans) = (&o.terms[..n], &cells.spans[..n]);
+    for (t, &d) in degrees[..n].iter().enumerate() {
+        // Each term as a scale and a cap (scale 0: inactive). A clip at or above the
+        // height changes nothing: a scale by 1.
+        src[t] = if d <= 0.0 {
+            (0.0, f64::INFINITY)
         } else {
-            (0.0, d)
+            let (f, e) = spans[t];
+            c0 = c0.min(f);
+            c1 = c1.max(e);
+            if !clip {
+                (d, f64::INFINITY)
+            } else if d < terms[t].height {
+                (1.0, d)
+            } else {
+                (1.0, f64::INFINITY)
+            }
         };
     }
-    if !any {
+    if c0 == u32::MAX {
         return None;
     }
     let centroid = o.defuzzifier == Defuzzifier::Centroid;
     let mut pieces = std::mem::take(&mut s.pieces);
     let mut sink = Sink::new(&mut pieces, !centroid);
     if centroid && cells.small {
-        small_cells(cells, &s.slot_min[..n], &s.slot_prod[..n], &mut sink);
+        let range = &cells.cells[c0.min(c1) as usize..c1 as usize];
+        small_cells(cells, range, &s.src[..n], &mut sink);
     } else {
+        for t in 0..n {
+            let (k, c) = s.src[t];
+            (s.slot_min[t], s.slot_prod[t]) = if c < f64::INFINITY {
+                (c, 0.0)
+            } else {
+                (0.0, k)
+            };
+        }
         cell_loop(o, cells, s, &mut sink);
     }
     let v = if centroid {
@@ -773,10 +799,30 @@ pub(crate) fn defuzzify_direct(
     v.map(|v| v.clamp(o.lo, o.hi))
 }
 
+/// `min` for operands known not to be NaN (one instruction, unlike [`f64::min`]).
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `max` for operands known not to be NaN.
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// MAX accumulation over cells of at most [`SMALL`] lines, each term either clipped
 /// (`slot_min`) or scaled (`slot_prod`), never both: every source is `min(line, cap)`
 /// with the scaling folded into the line, so a cell needs only stack arrays.
-fn small_cells(cells: &Cells, slot_min: &[f64], slot_prod: &[f64], sink: &mut Sink<'_>) {
+fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sink<'_>) {
     // Area and moment only: a piece of zero width or height adds exactly 0, so the
     // sink's checks are not needed.
     let (mut area2, mut moment6) = (0.0, 0.0);
@@ -788,35 +834,61 @@ fn small_cells(cells: &Cells, slot_min: &[f64], slot_prod: &[f64], sink: &mut Si
     let mut l = [0.0f64; SMALL];
     let mut r = [0.0f64; SMALL];
     let mut cap = [0.0f64; SMALL];
-    for c in cells.cells.iter() {
+    for c in range {
         let (a, b) = (c.a, c.b);
         let mut n = 0;
         for line in &cells.lines[c.start as usize..c.end as usize] {
-            let t = line.term as usize;
-            let (m, p) = (slot_min[t], slot_prod[t]);
-            let (k, cp) = if m > 0.0 {
-                (1.0, m)
-            } else if p > 0.0 {
-                (p, f64::INFINITY)
-            } else {
+            let (k, cp) = src[line.term as usize];
+            if k == 0.0 {
                 continue;
-            };
+            }
             // `cells.small` bounds the lines of a cell.
             l[n] = line.l * k;
             r[n] = line.r * k;
             cap[n] = cp;
             n += 1;
         }
+        // `min(line, cap)` from `(x0, y0)` to `(x1, y1)`: one or two pieces.
+        let mut capped = |x0: f64, y0: f64, x1: f64, y1: f64, d: f64| {
+            if (y0 - d) * (y1 - d) < 0.0 {
+                let x = x0 + (d - y0) / (y1 - y0) * (x1 - x0);
+                push(x0, fmin(y0, d), x, d);
+                push(x, d, x1, fmin(y1, d));
+            } else {
+                push(x0, fmin(y0, d), x1, fmin(y1, d));
+            }
+        };
+        // Two sources, one falling and one rising (terms that form a partition): the
+        // envelope is the falling one up to where they meet, then the rising one.
+        let opposite = n == 2 && (l[0] - r[0]) * (l[1] - r[1]) < 0.0;
         match n {
             0 => {}
-            1 => {
-                let (l, r, d) = (l[0], r[0], cap[0]);
-                if (l - d) * (r - d) < 0.0 {
-                    let x = a + (d - l) / (r - l) * (b - a);
-                    push(a, l.min(d), x, d);
-                    push(x, d, b, r.min(d));
+            1 => capped(a, l[0], b, r[0], cap[0]),
+            2 if opposite => {
+                let (f, g) = if l[0] > r[0] { (0, 1) } else { (1, 0) };
+                let (fl, fr, fc) = (l[f], r[f], cap[f]);
+                let (gl, gr, gc) = (l[g], r[g], cap[g]);
+                if fmin(fl, fc) <= fmin(gl, gc) {
+                    // The rising one is above everywhere.
+                    capped(a, gl, b, gr, gc);
+                } else if fmin(fr, fc) >= fmin(gr, gc) {
+                    capped(a, fl, b, fr, fc);
                 } else {
-                    push(a, l.min(d), b, r.min(d));
+                    // They meet at the level min(crossing of the lines, caps); see where.
+                    let (dl, dr) = (fl - gl, fr - gr);
+                    let t_lines = dl / (dl - dr);
+                    let y_lines = fl + (fr - fl) * t_lines;
+                    let t = if y_lines <= fmin(fc, gc) {
+                        t_lines
+                    } else if fc <= gc {
+                        (fc - gl) / (gr - gl)
+                    } else {
+                        (gc - fl) / (fr - fl)
+                    };
+                    let t = fmin(fmax(t, 0.0), 1.0);
+                    let xm = a + t * (b - a);
+                    capped(a, fl, xm, fl + (fr - fl) * t, fc);
+                    capped(xm, gl + (gr - gl) * t, b, gr, gc);
                 }
             }
             _ => {
@@ -847,8 +919,8 @@ fn small_cells(cells: &Cells, slot_min: &[f64], slot_prod: &[f64], sink: &mut Si
                     }
                     for i in 0..n {
                         let s = r[i] - l[i];
-                        ga[i] = (l[i] + s * ta).min(cap[i]);
-                        gb[i] = (l[i] + s * tb).min(cap[i]);
+                        ga[i] = fmin(l[i] + s * ta, cap[i]);
+                        gb[i] = fmin(l[i] + s * tb, cap[i]);
                     }
                     let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
                     if n == 2 {

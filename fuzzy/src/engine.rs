@@ -11,7 +11,7 @@ use crate::eval::Evaluator;
 use crate::hedge::Hedge;
 use crate::norm::{SNorm, TNorm};
 use crate::rule::{Expr, RuleBlock};
-use crate::term::{check, Kind, Mf, Param, TermDef};
+use crate::term::{check, Kind, Mf, Param, Segments, TermDef};
 use crate::variable::{Defuzzifier, InputVariable, OutputVariable};
 
 /// Deepest antecedent nesting accepted (the Data Check List limit of the FCL front end is
@@ -166,6 +166,113 @@ pub(crate) struct CBlock {
     /// The fast form of the rules that are conjunctions of plain literals with constant
     /// weights, and the indices of the remaining rules (evaluated the general way).
     pub flat: Option<(Flat, Box<[usize]>)>,
+    /// The block is a rule table over [`Grid::dims`] (needs `flat` with no leftovers).
+    pub grid: Option<Grid>,
+}
+
+/// A block whose rules are plain conjunctions naming one term of each of the same inputs
+/// in the same order, at most one rule per combination, AND = MIN or PROD: evaluation
+/// enumerates the combinations of non-zero terms and looks the rule up, instead of
+/// visiting every rule.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid {
+    pub dims: Box<[GridDim]>,
+    /// Per combination (`Σ local term · stride`), the index into `Flat::rules`, or
+    /// [`NO_RULE`].
+    pub table: Box<[u32]>,
+    /// The same combinations with what firing needs inline (set once the outputs'
+    /// plans are known).
+    pub cells: Box<[GridCell]>,
+}
+
+/// A rule of a [`Grid`]: `gterm != NO_TERM` when its only conclusion folds straight into
+/// an output term degree (weight `cweight`); otherwise `flat` leads to the general firing.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GridCell {
+    pub rule: u32,
+    pub gterm: u32,
+    pub weight: f64,
+    pub cweight: f64,
+    pub flat: u32,
+}
+
+/// One input of a [`Grid`], in the rules' literal order.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GridDim {
+    /// The input.
+    pub input: u32,
+    /// Global index of the input's first term.
+    pub term_start: u32,
+    pub n_terms: u32,
+    pub stride: u32,
+}
+
+/// Marks a combination without a rule in [`Grid::table`].
+pub(crate) const NO_RULE: u32 = u32::MAX;
+
+/// Most inputs a [`Grid`] spans (evaluation keeps per-input state on the stack).
+pub(crate) const MAX_GRID_DIMS: usize = 8;
+
+/// The grid form of a block, if it has one (see [`Grid`]).
+fn grid_of(flat: &Flat, rules: &[CRule], and: TNorm, inputs: &[CInput]) -> Option<Grid> {
+    if !matches!(and, TNorm::Min | TNorm::Product) || flat.rules.len() != rules.len() {
+        return None;
+    }
+    let input_of = |term: usize| {
+        inputs
+            .iter()
+            .position(|i| term >= i.term_start && term < i.term_start + i.n_terms)
+    };
+    let lits = |r: &CRule| match &r.antecedent {
+        Antecedent::Conj(l) => Some(l.iter().map(|l| l.term).collect::<Vec<_>>()),
+        _ => None,
+    };
+    let first = lits(rules.first()?)?;
+    let order: Vec<usize> = first.iter().map(|&t| input_of(t)).collect::<Option<_>>()?;
+    if order.is_empty() || order.len() > MAX_GRID_DIMS {
+        return None;
+    }
+    let mut dims = Vec::with_capacity(order.len());
+    let mut size = 1usize;
+    for &i in order.iter().rev() {
+        let c = &inputs[i];
+        dims.push(GridDim {
+            input: i as u32,
+            term_start: c.term_start as u32,
+            n_terms: c.n_terms as u32,
+            stride: size as u32,
+        });
+        size = size.checked_mul(c.n_terms)?;
+    }
+    dims.reverse();
+    // A sparse table would cost more to enumerate than the rules it skips.
+    if size > 4 * rules.len() + 16 {
+        return None;
+    }
+    let mut table = vec![NO_RULE; size];
+    for (fi, fr) in flat.rules.iter().enumerate() {
+        let terms = lits(&rules[fr.rule as usize])?;
+        if terms.len() != dims.len() {
+            return None;
+        }
+        let mut idx = 0;
+        for (t, d) in terms.iter().zip(&dims) {
+            let local = t.checked_sub(d.term_start as usize)?;
+            if local >= d.n_terms as usize {
+                return None;
+            }
+            idx += local * d.stride as usize;
+        }
+        if table[idx] != NO_RULE {
+            return None;
+        }
+        table[idx] = fi as u32;
+    }
+    Some(Grid {
+        dims: dims.into_boxed_slice(),
+        table: table.into_boxed_slice(),
+        cells: Box::new([]),
+    })
 }
 
 /// A rule block of plain conjunctions, grouped two levels deep by the first two literals
@@ -328,6 +435,8 @@ pub(crate) struct CInput {
     /// shapes that are not piecewise linear and for terms with variable parameters), so
     /// that fuzzification evaluates only the terms that can be non-zero.
     pub support: Box<[(f64, f64)]>,
+    /// The slot table for fuzzification (enabled inputs of fast engines).
+    pub seg: Option<Segments>,
 }
 
 /// A closed interval outside which piecewise-linear vertices (flat continuation) are 0.
@@ -472,6 +581,20 @@ impl Engine {
     /// - [`Error::UnknownVariable`], [`Error::UnknownTerm`], [`Error::InvalidWeight`],
     ///   [`Error::UnknownWeight`], [`Error::EmptyConclusion`], [`Error::ExpressionTooDeep`].
     pub fn new(def: EngineDef) -> Result<Engine, Error> {
+        Compiler {
+            fast: true,
+            ..Compiler::default()
+        }
+        .compile(def)
+    }
+
+    /// Validates and resolves a definition like [`Engine::new`], but evaluates it only by
+    /// the general methods (no slot tables, rule tables or precomputed cells). Meant as
+    /// the reference that tests check the fast paths against; results agree to rounding.
+    ///
+    /// # Errors
+    /// As [`Engine::new`].
+    pub fn new_general(def: EngineDef) -> Result<Engine, Error> {
         Compiler::default().compile(def)
     }
 
@@ -565,6 +688,8 @@ impl Engine {
 
 #[derive(Default)]
 struct Compiler {
+    /// Build the fast paths (off for [`Engine::new_general`]).
+    fast: bool,
     in_terms: Vec<Mf>,
     out_terms: Vec<Mf>,
     bindings: Vec<Binding>,
@@ -638,12 +763,19 @@ impl Compiler {
                     }
                 })
                 .collect();
+            let seg = (self.fast && v.enabled).then(|| {
+                let variable: Vec<bool> = (term_start..self.in_terms.len())
+                    .map(|g| self.bindings.iter().any(|b| !b.output && b.term == g))
+                    .collect();
+                Segments::new(&self.in_terms[term_start..], &variable)
+            });
             inputs.push(CInput {
                 lock: if v.lock_range { range } else { None },
                 enabled: v.enabled,
                 term_start,
                 n_terms: v.terms.len(),
                 support,
+                seg,
             });
         }
 
@@ -829,7 +961,10 @@ impl Compiler {
                 });
             }
             let (groups, ungrouped) = group_rules(&rules);
-            let flat = flatten(&rules);
+            let flat = if self.fast { flatten(&rules) } else { None };
+            let grid = flat
+                .as_ref()
+                .and_then(|(f, _)| grid_of(f, &rules, b.and, &inputs));
             blocks.push(CBlock {
                 and: b.and,
                 or: b.or,
@@ -840,6 +975,7 @@ impl Compiler {
                 groups,
                 ungrouped,
                 flat,
+                grid,
             });
             offset += b.rules.len();
         }
@@ -863,7 +999,7 @@ impl Compiler {
             };
             let aggregable =
                 out.accumulation == SNorm::Max || acts[o].iter().all(|a| *a == TNorm::Product);
-            if out.plan == Plan::Exact && !out.variable_terms && aggregable {
+            if self.fast && out.plan == Plan::Exact && !out.variable_terms && aggregable {
                 let terms = &self.out_terms[out.term_start..out.term_start + out.n_terms];
                 let span = out.range.or_else(|| {
                     terms
@@ -896,6 +1032,35 @@ impl Compiler {
                     let o = &outputs[c.output as usize];
                     c.gterm = (o.term_start + c.term as usize) as u32;
                     c.direct = o.direct;
+                }
+                if let Some(g) = &mut b.grid {
+                    g.cells = g
+                        .table
+                        .iter()
+                        .map(|&fi| {
+                            let Some(r) = f.rules.get(fi as usize) else {
+                                return GridCell {
+                                    rule: NO_RULE,
+                                    gterm: NO_TERM,
+                                    weight: 0.0,
+                                    cweight: 0.0,
+                                    flat: fi,
+                                };
+                            };
+                            let cs = &f.concls[r.concls.0 as usize..r.concls.1 as usize];
+                            let (gterm, cweight) = match cs {
+                                [c] if c.direct => (c.gterm, c.weight),
+                                _ => (NO_TERM, 0.0),
+                            };
+                            GridCell {
+                                rule: r.rule,
+                                gterm,
+                                weight: r.weight,
+                                cweight,
+                                flat: fi,
+                            }
+                        })
+                        .collect();
                 }
             }
         }

@@ -2,7 +2,8 @@
 
 use crate::defuzzify::{defuzzify, defuzzify_direct, Act, OutputView, Scratch};
 use crate::engine::{
-    Antecedent, CExpr, CRule, Engine, Flat, InputId, Lit, OutputId, TermId, Weight, NO_TERM,
+    Antecedent, CExpr, CRule, Engine, Flat, Grid, GridCell, InputId, Lit, OutputId, TermId, Weight,
+    MAX_GRID_DIMS, NO_RULE, NO_TERM,
 };
 use crate::error::Error;
 use crate::hedge::Hedge;
@@ -34,6 +35,16 @@ pub struct Evaluator {
     scratch: Scratch,
     outputs: Vec<f64>,
     has_prev: Vec<bool>,
+    /// Per input, the slot of its last value (whose terms are the non-zero ones).
+    slots: Vec<usize>,
+    /// Per block, the rules a rule table wrote last time (the only non-zero degrees).
+    touched: Vec<Vec<u32>>,
+    /// Per input, its non-zero terms `(local term, degree)` after fuzzification, at
+    /// `term_start..` of the input (in `active_len` entries).
+    active: Vec<(u32, f64)>,
+    active_len: Vec<usize>,
+    /// Some block is a rule table (only those read `active`).
+    tables: bool,
 }
 
 impl Evaluator {
@@ -61,6 +72,19 @@ impl Evaluator {
         let n_in = e.inputs.len();
         let n_out = e.outputs.len();
         Evaluator {
+            active: vec![(0, 0.0); e.in_terms.len()],
+            active_len: vec![0; n_in],
+            tables: e.blocks.iter().any(|b| b.grid.is_some()),
+            slots: vec![0; n_in],
+            touched: e
+                .blocks
+                .iter()
+                .map(|b| {
+                    let n = if b.grid.is_some() { b.rules.len() } else { 0 };
+                    Vec::with_capacity(n)
+                })
+                .collect(),
+
             inputs: vec![0.0; n_in],
             in_terms: e.in_terms.clone(),
             in_deg: vec![0.0; e.in_terms.len()],
@@ -374,17 +398,61 @@ impl Evaluator {
             let x = self.inputs[i];
             let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
             let deg = &mut self.in_deg[ci.term_start..ci.term_start + ci.n_terms];
-            if ci.enabled {
+            let active = &mut self.active[ci.term_start..ci.term_start + ci.n_terms];
+            if let Some(seg) = &ci.seg {
+                // Only the terms of the previous slot can be non-zero.
+                for en in seg.entries(self.slots[i]) {
+                    deg[en.term as usize] = 0.0;
+                }
+                let slot = seg.slot(x);
+                if !self.tables {
+                    for en in seg.entries(slot) {
+                        deg[en.term as usize] = en.degree(terms, x);
+                    }
+                    self.slots[i] = slot;
+                    continue;
+                }
+                let mut n = 0;
+                for (en, a) in seg.entries(slot).iter().zip(active.iter_mut()) {
+                    let d = en.degree(terms, x);
+                    deg[en.term as usize] = d;
+                    *a = (en.term, d);
+                    n += usize::from(d > 0.0);
+                }
+                self.slots[i] = slot;
+                if n < seg.entries(slot).len() {
+                    // An evaluated term may be 0: keep only the non-zero ones.
+                    let mut k = 0;
+                    for j in 0..seg.entries(slot).len() {
+                        if active[j].1 > 0.0 {
+                            active[k] = active[j];
+                            k += 1;
+                        }
+                    }
+                }
+                self.active_len[i] = n;
+                continue;
+            } else if ci.enabled {
                 for ((d, mf), &(lo, hi)) in deg.iter_mut().zip(terms).zip(ci.support.iter()) {
                     *d = if lo <= x && x <= hi { mf.eval(x) } else { 0.0 };
                 }
             } else {
                 deg.fill(0.0);
             }
+            if !self.tables {
+                continue;
+            }
+            let mut n = 0;
+            for (t, &d) in deg.iter().enumerate() {
+                if d > 0.0 {
+                    active[n] = (t as u32, d);
+                    n += 1;
+                }
+            }
+            self.active_len[i] = n;
         }
 
         // Rules.
-        self.rule_deg.fill(0.0);
         self.out_deg.fill(0.0);
         for a in &mut self.acts {
             a.clear();
@@ -397,6 +465,34 @@ impl Evaluator {
             if !b.enabled {
                 continue;
             }
+            if let (Some(g), Some((f, _))) = (&b.grid, &b.flat) {
+                let touched = &mut self.touched[bi];
+                for &r in touched.iter() {
+                    self.rule_deg[b.offset + r as usize] = 0.0;
+                }
+                touched.clear();
+                let mut out = FlatOut {
+                    act: b.act,
+                    block: bi as u32,
+                    offset: b.offset,
+                    rule_deg: &mut self.rule_deg,
+                    acts: &mut self.acts,
+                    out_deg: &mut self.out_deg,
+                    touched,
+                };
+                let act = Active {
+                    terms: &self.active,
+                    len: &self.active_len,
+                    inputs: &e.inputs,
+                };
+                if b.and == TNorm::Min {
+                    run_grid::<true>(g, f, b.and, &act, &mut out);
+                } else {
+                    run_grid::<false>(g, f, b.and, &act, &mut out);
+                }
+                continue;
+            }
+            self.rule_deg[b.offset..b.offset + b.rules.len()].fill(0.0);
             let leftover: &[usize] = if let Some((f, rest)) = &b.flat {
                 if b.and == TNorm::Min {
                     run_flat::<true>(
@@ -538,6 +634,158 @@ impl Evaluator {
                 Some((lo, hi)) if !v.is_nan() => v.clamp(lo, hi),
                 _ => v,
             };
+        }
+    }
+}
+
+/// Where fired flat rules go.
+struct FlatOut<'a> {
+    act: TNorm,
+    block: u32,
+    offset: usize,
+    rule_deg: &'a mut [f64],
+    acts: &'a mut [Vec<Act>],
+    out_deg: &'a mut [f64],
+    touched: &'a mut Vec<u32>,
+}
+
+impl FlatOut<'_> {
+    /// Records the antecedent degree `d` (before the rule weight) of flat rule `r`.
+    #[inline(always)]
+    fn fire(&mut self, f: &Flat, r: u32, d: f64) {
+        let r = &f.rules[r as usize];
+        let d = d * r.weight;
+        self.rule_deg[self.offset + r.rule as usize] = d;
+        self.touched.push(r.rule);
+        if d > 0.0 {
+            for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
+                let w = d * c.weight;
+                if c.direct {
+                    let o = &mut self.out_deg[c.gterm as usize];
+                    *o = o.max(w);
+                } else if w > 0.0 {
+                    self.acts[c.output as usize].push(Act {
+                        term: c.term,
+                        act: self.act,
+                        degree: w,
+                        block: self.block,
+                        rule: r.rule,
+                        concl: c.index,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// The non-zero input terms after fuzzification (see `Evaluator::active`).
+struct Active<'a> {
+    terms: &'a [(u32, f64)],
+    len: &'a [usize],
+    inputs: &'a [crate::engine::CInput],
+}
+
+impl Active<'_> {
+    #[inline(always)]
+    fn of(&self, input: u32) -> &[(u32, f64)] {
+        let i = input as usize;
+        let start = self.inputs[i].term_start;
+        &self.terms[start..start + self.len[i]]
+    }
+}
+
+impl FlatOut<'_> {
+    /// Fires a rule of a table with antecedent degree `d` (before the rule weight).
+    #[inline(always)]
+    fn fire_cell(&mut self, f: &Flat, c: &GridCell, d: f64) {
+        if c.gterm == NO_TERM {
+            self.fire(f, c.flat, d);
+            return;
+        }
+        let d = d * c.weight;
+        self.rule_deg[self.offset + c.rule as usize] = d;
+        self.touched.push(c.rule);
+        let w = d * c.cweight;
+        let o = &mut self.out_deg[c.gterm as usize];
+        // (0 never raises a degree: no test of d > 0 needed.)
+        *o = if w > *o { w } else { *o };
+    }
+}
+
+/// Fires a rule table: every combination of non-zero terms, in the rules' literal order
+/// (so the T-norm folds exactly as in the general path).
+#[inline]
+fn run_grid<const MIN: bool>(
+    g: &Grid,
+    f: &Flat,
+    and: TNorm,
+    act: &Active<'_>,
+    out: &mut FlatOut<'_>,
+) {
+    let t = |a: f64, b: f64| {
+        if MIN {
+            if a < b {
+                a
+            } else {
+                b
+            }
+        } else {
+            and.apply(a, b)
+        }
+    };
+    let n = g.dims.len();
+    if let [d0, d1] = &g.dims[..] {
+        let (a, b) = (act.of(d0.input), act.of(d1.input));
+        for &(ia, da) in a {
+            let row = ia * d0.stride;
+            for &(ib, db) in b {
+                let c = &g.cells[(row + ib * d1.stride) as usize];
+                if c.rule != NO_RULE {
+                    out.fire_cell(f, c, t(da, db));
+                }
+            }
+        }
+        return;
+    }
+    let mut lists: [&[(u32, f64)]; MAX_GRID_DIMS] = [&[]; MAX_GRID_DIMS];
+    for (k, d) in g.dims.iter().enumerate() {
+        lists[k] = act.of(d.input);
+        if lists[k].is_empty() {
+            return;
+        }
+    }
+    // An odometer over the dimensions; `acc[k]` folds the degrees of dimensions < k.
+    let mut pos = [0usize; MAX_GRID_DIMS];
+    let mut acc = [(0u32, 0.0f64); MAX_GRID_DIMS + 1];
+    let mut k = 0;
+    loop {
+        // Descend, folding in the current term of each dimension.
+        while k < n {
+            let (i, x) = lists[k][pos[k]];
+            let i = i * g.dims[k].stride;
+            acc[k + 1] = if k == 0 {
+                (i, x)
+            } else {
+                (acc[k].0 + i, t(acc[k].1, x))
+            };
+            k += 1;
+        }
+        let (idx, d) = acc[n];
+        let c = &g.cells[idx as usize];
+        if c.rule != NO_RULE {
+            out.fire_cell(f, c, d);
+        }
+        // Advance the deepest dimension that has terms left; reset those below it.
+        loop {
+            if k == 0 {
+                return;
+            }
+            k -= 1;
+            pos[k] += 1;
+            if pos[k] < lists[k].len() {
+                break;
+            }
+            pos[k] = 0;
         }
     }
 }

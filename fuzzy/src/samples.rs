@@ -148,3 +148,49 @@ pub fn grid3() -> EngineDef {
         .output(five_outputs("u"))
         .rule_block(block)
 }
+
+/// Point-list triangles peaked at `-2s, -s, 0, s, 2s`, shoulders at the ends (the terms
+/// of the biped's FCL controllers after loading).
+fn five_points(name: &str, s: f64) -> InputVariable {
+    InputVariable::new(name, -2.0 * s, 2.0 * s)
+        .term("NL", Shape::points(&[(-2.0 * s, 1.0), (-s, 0.0)]))
+        .term(
+            "NS",
+            Shape::points(&[(-2.0 * s, 0.0), (-s, 1.0), (0.0, 0.0)]),
+        )
+        .term("Z", Shape::points(&[(-s, 0.0), (0.0, 1.0), (s, 0.0)]))
+        .term("PS", Shape::points(&[(0.0, 0.0), (s, 1.0), (2.0 * s, 0.0)]))
+        .term("PL", Shape::points(&[(s, 0.0), (2.0 * s, 1.0)]))
+}
+
+/// The biped's low-level joint controller as `biped/controllers/llc-swapped.fcl` loads:
+/// inputs `position_error` (`s = π/8`) and `velocity_error` (`s = π/4`), five point-list
+/// terms each; output `torque` on `[-1.86, 1.86]`, five point-list triangles of
+/// half-width 0.62, COG; MIN/MAX, ACT MIN, ACCU MAX; 25 rules
+/// `torque index = clamp(i_e + i_edot)` over indices −2..2.
+pub fn llc() -> EngineDef {
+    const NAMES: [&str; 5] = ["NL", "NS", "Z", "PS", "PL"];
+    let mut block = RuleBlock::new("table1");
+    for (j, v) in NAMES.iter().enumerate() {
+        for (i, p) in NAMES.iter().enumerate() {
+            let k = (i + j).saturating_sub(2).min(4);
+            block = block.rule(Rule::new(
+                Expr::is("position_error", *p).and(Expr::is("velocity_error", *v)),
+                "torque",
+                NAMES[k],
+            ));
+        }
+    }
+    let tri = |c: f64| Shape::points(&[(c - 0.62, 0.0), (c, 1.0), (c + 0.62, 0.0)]);
+    let mut torque = OutputVariable::new("torque", -1.86, 1.86)
+        .defuzzifier(Defuzzifier::Centroid)
+        .default_value(0.0);
+    for (k, name) in NAMES.iter().enumerate() {
+        torque = torque.term(*name, tri(0.62 * (k as f64 - 2.0)));
+    }
+    EngineDef::new("llc")
+        .input(five_points("position_error", std::f64::consts::FRAC_PI_8))
+        .input(five_points("velocity_error", std::f64::consts::FRAC_PI_4))
+        .output(torque)
+        .rule_block(block)
+}

@@ -619,6 +619,36 @@ impl Mf {
         true
     }
 
+    /// On an open interval containing `x` and no vertex, the linear part of a valid
+    /// piecewise-linear term as `(x0, k, b, lo, hi)` (see [`Entry`]) with exactly the
+    /// arithmetic of [`Mf::shape`] there; `None` where the shape is constant.
+    fn line_at(&self, x: f64) -> Option<(f64, f64, f64, f64, f64)> {
+        let (p, k) = (&self.p, &self.k);
+        let free = (f64::NEG_INFINITY, f64::INFINITY);
+        let line = |x0: f64, k: f64, b: f64| Some((x0, k, b, free.0, free.1));
+        match self.kind {
+            Kind::Triangle if x > p[0] && x < p[1] => line(p[0], k[0], 0.0),
+            // (p2 − x)·k1 = (x − p2)·(−k1) exactly: negation is exact.
+            Kind::Triangle if x > p[1] && x < p[2] => line(p[2], -k[1], 0.0),
+            Kind::Trapezoid if x > p[0] && x < p[1] => line(p[0], k[0], 0.0),
+            Kind::Trapezoid if x > p[2] && x < p[3] => line(p[3], -k[1], 0.0),
+            Kind::Ramp if x > p[0].min(p[1]) && x < p[0].max(p[1]) => {
+                Some((p[0], k[0], 0.0, 0.0, 1.0))
+            }
+            Kind::Points => {
+                let pts = &self.pts;
+                let i = pts.partition_point(|q| q.0 < x);
+                if i == 0 || i == pts.len() {
+                    return None;
+                }
+                let ((x0, y0), (x1, y1)) = (pts[i - 1], pts[i]);
+                let k = (y1 - y0) / (x1 - x0);
+                (k != 0.0).then_some((x0, k, y0, free.0, free.1))
+            }
+            _ => None,
+        }
+    }
+
     /// The maximum number of vertices [`Mf::write_vertices`] can produce.
     pub fn max_vertices(&self) -> usize {
         match self.kind {
@@ -685,7 +715,158 @@ pub(crate) fn points_eval(pts: &[(f64, f64)], x: f64) -> f64 {
         return y1;
     }
     let (x0, y0) = pts[i - 1];
-    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    // The slope first: `Segments` precomputes this very quotient, so both agree bit for bit.
+    y0 + (x - x0) * ((y1 - y0) / (x1 - x0))
+}
+
+/// One term's degree on one slot of [`Segments`]: `h·clamp(b + (x − x0)·k, lo, hi)`, the
+/// same arithmetic as [`Mf::eval`] on that slot (so both agree bit for bit), or a call of
+/// [`Mf::eval`] for terms that are not piecewise linear or have variable parameters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Entry {
+    /// Term index within its variable.
+    pub term: u32,
+    pub eval: bool,
+    x0: f64,
+    k: f64,
+    b: f64,
+    h: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl Entry {
+    /// The degree at `x`, which must lie in this entry's slot.
+    #[inline(always)]
+    pub fn degree(&self, terms: &[Mf], x: f64) -> f64 {
+        if self.eval {
+            terms[self.term as usize].eval(x)
+        } else {
+            let y = self.b + (x - self.x0) * self.k;
+            // Not f64::max/min: no NaN can occur (finite x), and these are one instruction.
+            let y = if y > self.lo { y } else { self.lo };
+            self.h * if y < self.hi { y } else { self.hi }
+        }
+    }
+
+    fn constant(term: usize, v: f64) -> Entry {
+        Entry {
+            term: term as u32,
+            eval: false,
+            x0: 0.0,
+            k: 0.0,
+            b: v,
+            h: 1.0,
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+        }
+    }
+}
+
+/// The terms of one input cut at the merged breakpoints of its piecewise-linear terms, so
+/// that fuzzification finds the slot of `x` once and evaluates only the terms that are
+/// not zero there, each as one line. Slots alternate: `2j` is the open interval below
+/// breakpoint `j` (above the previous one), `2j + 1` the breakpoint itself (where values
+/// are constants, steps included).
+#[derive(Debug, Clone)]
+pub(crate) struct Segments {
+    xs: Box<[f64]>,
+    /// Per slot, its range in `entries`.
+    slots: Box<[(u32, u32)]>,
+    entries: Box<[Entry]>,
+}
+
+impl Segments {
+    /// Segments for these terms; `variable[t]` marks terms with input-bound parameters.
+    pub fn new(terms: &[Mf], variable: &[bool]) -> Segments {
+        let mut v = Vec::new();
+        let fixed: Vec<bool> = terms
+            .iter()
+            .zip(variable)
+            .map(|(m, &var)| !var && m.write_vertices(&mut v))
+            .collect();
+        let mut xs = Vec::new();
+        for (m, &f) in terms.iter().zip(&fixed) {
+            if f {
+                m.write_vertices(&mut v);
+                xs.extend(v.iter().map(|p| p.0));
+            }
+        }
+        xs.sort_unstable_by(f64::total_cmp);
+        xs.dedup();
+        let m = xs.len();
+        let mut starts = vec![0u32];
+        let mut entries = Vec::new();
+        for slot in 0..=2 * m {
+            let j = slot / 2;
+            let at = if slot % 2 == 1 { Some(xs[j]) } else { None };
+            // A point strictly inside the open slot (any works: no vertex lies inside).
+            let rep = match (j, m) {
+                (_, 0) => 0.0,
+                (0, _) => xs[0] - (1.0 + xs[0].abs()),
+                (j, m) if j == m => xs[m - 1] + (1.0 + xs[m - 1].abs()),
+                (j, _) => 0.5 * (xs[j - 1] + xs[j]),
+            };
+            for (t, (mf, &f)) in terms.iter().zip(&fixed).enumerate() {
+                if !f {
+                    entries.push(Entry {
+                        eval: true,
+                        ..Entry::constant(t, 0.0)
+                    });
+                    continue;
+                }
+                if let Some(x) = at {
+                    let y = mf.eval(x);
+                    if y != 0.0 {
+                        entries.push(Entry::constant(t, y));
+                    }
+                    continue;
+                }
+                match mf.line_at(rep) {
+                    Some((x0, k, b, lo, hi)) => entries.push(Entry {
+                        term: t as u32,
+                        eval: false,
+                        x0,
+                        k,
+                        b,
+                        h: mf.height,
+                        lo,
+                        hi,
+                    }),
+                    None => {
+                        let y = mf.eval(rep);
+                        if y != 0.0 {
+                            entries.push(Entry::constant(t, y));
+                        }
+                    }
+                }
+            }
+            starts.push(entries.len() as u32);
+        }
+        Segments {
+            xs: xs.into_boxed_slice(),
+            slots: starts.windows(2).map(|w| (w[0], w[1])).collect(),
+            entries: entries.into_boxed_slice(),
+        }
+    }
+
+    /// The slot of `x`.
+    #[inline]
+    pub fn slot(&self, x: f64) -> usize {
+        let j = self.xs.partition_point(|&b| b < x);
+        if j < self.xs.len() && self.xs[j] == x {
+            2 * j + 1
+        } else {
+            2 * j
+        }
+    }
+
+    /// The entries of a slot.
+    #[inline]
+    pub fn entries(&self, slot: usize) -> &[Entry] {
+        let (a, b) = self.slots[slot];
+        self.entries.get(a as usize..b as usize).unwrap_or(&[])
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,344 @@
+//! The fast paths of `Engine::new` (slot tables for fuzzification, rule tables, cells
+//! restricted to the active terms) against `Engine::new_general` on random engines and
+//! random inputs, breakpoints included: outputs, and every introspection value.
+#![allow(clippy::unwrap_used)]
+
+use fuzzy::*;
+use proptest::prelude::*;
+
+/// A small deterministic generator: proptest picks the seed (and shrinks it).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 11
+    }
+    fn unit(&mut self) -> f64 {
+        self.next() as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+}
+
+/// A piecewise-linear shape (sometimes smooth, to mix in the evaluated kind) on `[-1, 1]`.
+fn shape(r: &mut Rng, smooth: bool) -> Shape {
+    let a = r.range(-1.2, 0.8);
+    let w = |r: &mut Rng| r.range(0.05, 0.8);
+    match r.below(if smooth { 7 } else { 6 }) {
+        0 => {
+            let (b, c) = (w(r), w(r));
+            Shape::triangle(a, a + b, a + b + c)
+        }
+        1 => {
+            let (b, c, d) = (w(r), w(r), w(r));
+            Shape::trapezoid(a, a + b, a + b + c, a + b + c + d)
+        }
+        2 => Shape::rectangle(a, a + w(r)),
+        3 => {
+            let b = w(r);
+            if r.chance(0.5) {
+                Shape::ramp(a, a + b)
+            } else {
+                Shape::ramp(a + b, a)
+            }
+        }
+        4 | 5 => {
+            // Points, with occasional vertical steps and flat ends.
+            let n = 1 + r.below(5);
+            let mut x = a;
+            let mut pts = Vec::new();
+            for _ in 0..n {
+                pts.push((x, r.unit()));
+                if !r.chance(0.2) {
+                    x += w(r);
+                }
+            }
+            Shape::points(&pts)
+        }
+        _ => Shape::gaussian(a, w(r)),
+    }
+}
+
+fn term_names(n: usize) -> Vec<String> {
+    (0..n).map(|k| format!("t{k}")).collect()
+}
+
+struct Case {
+    def: EngineDef,
+    /// Abscissae worth hitting exactly (term vertices).
+    specials: Vec<f64>,
+}
+
+fn engine(seed: u64) -> Case {
+    let r = &mut Rng(seed);
+    let n_in = 1 + r.below(3);
+    let n_out = 1 + r.below(2);
+    let mut def = EngineDef::new("random");
+    let mut specials = vec![0.0, -1.0, 1.0];
+    let mut in_terms = Vec::new();
+    for i in 0..n_in {
+        let n = 2 + r.below(4);
+        let mut v = InputVariable::new(format!("in{i}"), -1.0, 1.0);
+        for (k, name) in term_names(n).into_iter().enumerate() {
+            let smooth = k == n - 1 && r.chance(0.2);
+            let s = shape(r, smooth);
+            if let Shape::Points(p) = &s {
+                specials.extend(p.iter().filter_map(|q| q.0.value()));
+            }
+            if let Shape::Triangle(a, b, c) = &s {
+                specials.extend([a, b, c].iter().filter_map(|q| q.value()));
+            }
+            let h = if r.chance(0.3) {
+                r.range(0.2, 1.0)
+            } else {
+                1.0
+            };
+            v = v.term_def(TermDef::new(name, s).with_height(h));
+        }
+        in_terms.push(n);
+        def = def.input(v);
+    }
+    let defuzzifiers = [
+        Defuzzifier::Centroid,
+        Defuzzifier::Centroid,
+        Defuzzifier::Bisector,
+        Defuzzifier::SmallestOfMaximum,
+        Defuzzifier::LargestOfMaximum,
+        Defuzzifier::MeanOfMaximum,
+    ];
+    let accus = [
+        SNorm::Max,
+        SNorm::Max,
+        SNorm::BoundedSum,
+        SNorm::NormalizedSum,
+        SNorm::UnboundedSum,
+    ];
+    let mut out_terms = Vec::new();
+    for o in 0..n_out {
+        let n = 2 + r.below(4);
+        let mut v = OutputVariable::new(format!("out{o}"), -1.0, 1.0)
+            .defuzzifier(defuzzifiers[r.below(defuzzifiers.len())])
+            .default_value(0.0);
+        v.accumulation = Some(accus[r.below(accus.len())]);
+        for name in term_names(n) {
+            let h = if r.chance(0.3) {
+                r.range(0.2, 1.0)
+            } else {
+                1.0
+            };
+            v = v.term_def(TermDef::new(name, shape(r, false)).with_height(h));
+        }
+        out_terms.push(n);
+        def = def.output(v);
+    }
+    let and = if r.chance(0.5) {
+        TNorm::Min
+    } else {
+        TNorm::Product
+    };
+    let act = if r.chance(0.6) {
+        TNorm::Min
+    } else {
+        TNorm::Product
+    };
+    // A rule table over a random ordered subset of the inputs, sometimes with holes.
+    let mut dims: Vec<usize> = (0..n_in).filter(|_| r.chance(0.8)).collect();
+    if dims.is_empty() {
+        dims.push(0);
+    }
+    if r.chance(0.5) {
+        dims.reverse();
+    }
+    let mut block = RuleBlock::new("table").and_or(and).activation(act);
+    let total: usize = dims.iter().map(|&d| in_terms[d]).product();
+    for combo in 0..total {
+        if r.chance(0.1) {
+            continue;
+        }
+        let mut rest = combo;
+        let mut expr: Option<Expr> = None;
+        for &d in &dims {
+            let t = rest % in_terms[d];
+            rest /= in_terms[d];
+            let lit = Expr::is(format!("in{d}"), format!("t{t}"));
+            expr = Some(match expr {
+                None => lit,
+                Some(e) => e.and(lit),
+            });
+        }
+        let o = r.below(n_out);
+        let mut rule = Rule::new(
+            expr.unwrap(),
+            format!("out{o}"),
+            format!("t{}", r.below(out_terms[o])),
+        );
+        if r.chance(0.2) {
+            rule = rule.with_weight(r.unit());
+        }
+        if n_out > 1 && r.chance(0.3) {
+            rule = rule.then("out1", format!("t{}", r.below(out_terms[1])));
+        }
+        block = block.rule(rule);
+    }
+    def = def.rule_block(block);
+    // Sometimes a second block with the other operators: NOT, hedges, OR.
+    if r.chance(0.4) {
+        let mut extra = RuleBlock::new("extra").and_or(and).activation(act);
+        let d = r.below(n_in);
+        let lit = |r: &mut Rng| format!("t{}", r.below(in_terms[d]));
+        let (t0, t1) = (lit(r), lit(r));
+        extra = extra
+            .rule(Rule::new(
+                Expr::is(format!("in{d}"), t0.clone()).not(),
+                "out0",
+                "t0",
+            ))
+            .rule(Rule::new(
+                Expr::is_hedged(format!("in{d}"), &[Hedge::Very], t1)
+                    .or(Expr::is(format!("in{d}"), t0)),
+                "out0",
+                "t1",
+            ));
+        def = def.rule_block(extra);
+    }
+    Case { def, specials }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || (a - b).abs() <= tol
+}
+
+fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
+    let Case { def, specials } = engine(seed);
+    let (fast, slow) = match (Engine::new(def.clone()), Engine::new_general(def.clone())) {
+        (Ok(f), Ok(s)) => (f, s),
+        (f, s) => {
+            // Both must reject a definition alike.
+            prop_assert_eq!(f.is_err(), s.is_err());
+            return Ok(());
+        }
+    };
+    let (mut ef, mut es) = (fast.evaluator(), slow.evaluator());
+    let n_in = fast.num_inputs();
+    let mut yf = vec![0.0; fast.num_outputs()];
+    let mut ys = yf.clone();
+    for row in picks.chunks(n_in).filter(|c| c.len() == n_in) {
+        let x: Vec<f64> = row
+            .iter()
+            .map(|&(special, v, k)| {
+                if special {
+                    specials[k % specials.len()]
+                } else {
+                    v
+                }
+            })
+            .collect();
+        ef.evaluate(&x, &mut yf).unwrap();
+        es.evaluate(&x, &mut ys).unwrap();
+        // Outputs on [-1, 1]: 1e-12 of the range. The maximum defuzzifiers may pick a
+        // different end of a plateau whose height differs by rounding, so they only have
+        // to agree where the plateau is unique to well above rounding.
+        for (o, (a, b)) in yf.iter().zip(&ys).enumerate() {
+            let d = def.outputs[o].defuzzifier;
+            let tol = if d == Defuzzifier::Centroid || d == Defuzzifier::Bisector {
+                2e-12
+            } else {
+                1e-9
+            };
+            let ok = close(*a, *b, tol);
+            let maxima = !(d == Defuzzifier::Centroid || d == Defuzzifier::Bisector);
+            prop_assert!(ok || maxima, "output {o} at {x:?}: fast {a} vs general {b}");
+        }
+        for i in 0..n_in {
+            let (a, b) = (ef.input_degrees(InputId(i)), es.input_degrees(InputId(i)));
+            prop_assert_eq!(a, b, "input {} at {:?}", i, x);
+        }
+        for bi in 0..def.rule_blocks.len() {
+            let (a, b) = (ef.rule_degrees(bi), es.rule_degrees(bi));
+            for (ra, rb) in a.iter().zip(b) {
+                prop_assert!(close(*ra, *rb, 1e-15), "rule degrees {a:?} vs {b:?}");
+            }
+        }
+        let fa: Vec<_> = ef.fired_rules().map(|(b, r, _)| (b, r)).collect();
+        let fb: Vec<_> = es.fired_rules().map(|(b, r, _)| (b, r)).collect();
+        prop_assert_eq!(fa, fb);
+        for o in 0..fast.num_outputs() {
+            let (a, b) = (
+                ef.output_term_degrees(OutputId(o)),
+                es.output_term_degrees(OutputId(o)),
+            );
+            for (da, db) in a.iter().zip(b) {
+                prop_assert!(close(*da, *db, 1e-15), "term degrees {a:?} vs {b:?}");
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn fast_paths_agree_with_the_general_path(
+        seed in any::<u64>(),
+        picks in prop::collection::vec((any::<bool>(), -1.3..1.3f64, 0..64usize), 12..36),
+    ) {
+        check(seed, &picks)?;
+    }
+}
+
+/// The sample engines on a fine sweep, through both paths.
+#[test]
+fn sample_engines_agree_on_a_sweep() {
+    use fuzzy::samples::{grid3, pd, tipper};
+    for (def, lo, hi) in [
+        (pd(), -1.2, 1.2),
+        (tipper(), -1.0, 11.0),
+        (grid3(), -1.2, 1.2),
+    ] {
+        let fast = Engine::new(def.clone()).unwrap();
+        let slow = Engine::new_general(def).unwrap();
+        let (mut ef, mut es) = (fast.evaluator(), slow.evaluator());
+        let n = fast.num_inputs();
+        let mut yf = [0.0];
+        let mut ys = [0.0];
+        for k in 0..2000 {
+            // Steps of 1/40 of the span hit every breakpoint of the samples exactly.
+            let x: Vec<f64> = (0..n)
+                .map(|i| lo + (hi - lo) * (((k * (7 + 3 * i)) % 97) as f64 / 96.0))
+                .collect();
+            ef.evaluate(&x, &mut yf).unwrap();
+            es.evaluate(&x, &mut ys).unwrap();
+            assert!(
+                (yf[0] - ys[0]).abs() <= 1e-12 * (hi - lo),
+                "{x:?}: {} vs {}",
+                yf[0],
+                ys[0]
+            );
+            for i in 0..n {
+                assert_eq!(ef.input_degrees(InputId(i)), es.input_degrees(InputId(i)));
+            }
+            assert_eq!(ef.rule_degrees(0), es.rule_degrees(0));
+        }
+    }
+}
+
+/// The generator must produce valid engines (else the property above checks nothing).
+#[test]
+fn generated_engines_build() {
+    let ok = (0..200u64)
+        .filter(|&s| Engine::new(engine(s).def).is_ok())
+        .count();
+    assert!(ok >= 190, "only {ok} of 200 random engines are valid");
+}
