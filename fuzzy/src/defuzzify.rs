@@ -100,7 +100,8 @@ impl Scratch {
         if self.slot_min.len() < n_terms {
             self.slot_min.resize(n_terms, 0.0);
             self.slot_prod.resize(n_terms, 0.0);
-            self.src.resize(n_terms, (0.0, 0.0));
+            // One more: the always inactive term that pads cells of one line.
+            self.src.resize(n_terms + 1, (0.0, f64::INFINITY));
         }
         grow(&mut self.samples, resolution);
         grow(&mut self.spikes, spikes);
@@ -603,6 +604,20 @@ pub(crate) struct Cells {
     /// Per term, the cells `[first, end)` that have a line of it: only those of active
     /// terms are visited.
     spans: Box<[(u32, u32)]>,
+    /// The cells again when none has more than two lines (outputs whose terms overlap
+    /// at most pairwise, like partitions): the fastest form.
+    pairs: Option<Box<[Pair]>>,
+}
+
+/// A cell with its (at most) two lines inline; a missing line has the index of the
+/// padding term (one past the last, never active).
+#[derive(Debug, Clone, Copy)]
+struct Pair {
+    a: f64,
+    b: f64,
+    t: [u32; 2],
+    l: [f64; 2],
+    r: [f64; 2],
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -684,11 +699,34 @@ impl Cells {
                 sp.1 = ci as u32 + 1;
             }
         }
+        let pairs = cells
+            .iter()
+            .all(|c| c.end - c.start <= 2)
+            .then(|| {
+                cells
+                    .iter()
+                    .map(|c| {
+                        let mut p = Pair {
+                            a: c.a,
+                            b: c.b,
+                            t: [verts.len() as u32; 2],
+                            l: [0.0; 2],
+                            r: [0.0; 2],
+                        };
+                        for (k, line) in lines[c.start as usize..c.end as usize].iter().enumerate()
+                        {
+                            (p.t[k], p.l[k], p.r[k]) = (line.term, line.l, line.r);
+                        }
+                        p
+                    })
+                    .collect()
+            });
         Cells {
             cells: cells.into_boxed_slice(),
             lines: lines.into_boxed_slice(),
             small,
             spans: spans.into_boxed_slice(),
+            pairs,
         }
     }
 
@@ -776,7 +814,13 @@ pub(crate) fn defuzzify_direct(
     let centroid = o.defuzzifier == Defuzzifier::Centroid;
     let mut pieces = std::mem::take(&mut s.pieces);
     let mut sink = Sink::new(&mut pieces, !centroid);
-    if centroid && cells.small {
+    if let (true, Some(pairs)) = (centroid, &cells.pairs) {
+        // The padding term (another output may have used this slot).
+        s.src[n] = (0.0, f64::INFINITY);
+        let (a, m) = pair_cells(&pairs[c0 as usize..c1 as usize], &s.src[..=n]);
+        sink.area2 += a;
+        sink.moment6 += m;
+    } else if centroid && cells.small {
         let range = &cells.cells[c0.min(c1) as usize..c1 as usize];
         small_cells(cells, range, &s.src[..n], &mut sink);
     } else {
@@ -816,6 +860,126 @@ pub(crate) fn fmax(a: f64, b: f64) -> f64 {
         a
     } else {
         b
+    }
+}
+
+/// Twice the area and six times the first moment of the piece `(x0, y0)`–`(x1, y1)`.
+#[inline(always)]
+fn piece(acc: &mut (f64, f64), x0: f64, y0: f64, x1: f64, y1: f64) {
+    let w = x1 - x0;
+    acc.0 += w * (y0 + y1);
+    acc.1 += w * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1));
+}
+
+/// `min(line, cap)` with the line from `(x0, y0)` to `(x1, y1)`: one or two pieces.
+#[inline(always)]
+fn capped(acc: &mut (f64, f64), x0: f64, y0: f64, x1: f64, y1: f64, d: f64) {
+    if (y0 - d) * (y1 - d) < 0.0 {
+        let x = x0 + (d - y0) / (y1 - y0) * (x1 - x0);
+        piece(acc, x0, fmin(y0, d), x, d);
+        piece(acc, x, d, x1, fmin(y1, d));
+    } else {
+        piece(acc, x0, fmin(y0, d), x1, fmin(y1, d));
+    }
+}
+
+/// MAX accumulation (COG: area and moment only) over cells of at most two lines, each
+/// term's activation given as `(scale, cap)` in `src` (scale 0: inactive; the last entry
+/// pads cells of one line).
+fn pair_cells(pairs: &[Pair], src: &[(f64, f64)]) -> (f64, f64) {
+    let mut acc = (0.0, 0.0);
+    for p in pairs {
+        let (k0, c0) = src[p.t[0] as usize];
+        let (k1, c1) = src[p.t[1] as usize];
+        let (a, b) = (p.a, p.b);
+        match (k0 > 0.0, k1 > 0.0) {
+            (false, false) => {}
+            (true, false) => capped(&mut acc, a, p.l[0] * k0, b, p.r[0] * k0, c0),
+            (false, true) => capped(&mut acc, a, p.l[1] * k1, b, p.r[1] * k1, c1),
+            (true, true) => {
+                let (l0, r0, l1, r1) = (p.l[0] * k0, p.r[0] * k0, p.l[1] * k1, p.r[1] * k1);
+                if (l0 - r0) * (l1 - r1) < 0.0 {
+                    // One falling, one rising: the envelope is the falling one up to
+                    // where they meet, then the rising one.
+                    let ((fl, fr, fc), (gl, gr, gc)) = if l0 > r0 {
+                        ((l0, r0, c0), (l1, r1, c1))
+                    } else {
+                        ((l1, r1, c1), (l0, r0, c0))
+                    };
+                    if fmin(fl, fc) <= fmin(gl, gc) {
+                        capped(&mut acc, a, gl, b, gr, gc);
+                    } else if fmin(fr, fc) >= fmin(gr, gc) {
+                        capped(&mut acc, a, fl, b, fr, fc);
+                    } else {
+                        // They meet at the level min(crossing of the lines, caps).
+                        let (dl, dr) = (fl - gl, fr - gr);
+                        let t_lines = dl / (dl - dr);
+                        let y_lines = fl + (fr - fl) * t_lines;
+                        let t = if y_lines <= fmin(fc, gc) {
+                            t_lines
+                        } else if fc <= gc {
+                            (fc - gl) / (gr - gl)
+                        } else {
+                            (gc - fl) / (fr - fl)
+                        };
+                        let t = fmin(fmax(t, 0.0), 1.0);
+                        let xm = a + t * (b - a);
+                        capped(&mut acc, a, fl, xm, fl + (fr - fl) * t, fc);
+                        capped(&mut acc, xm, gl + (gr - gl) * t, b, gr, gc);
+                    }
+                } else {
+                    two_same(&mut acc, a, b, [l0, l1], [r0, r1], [c0, c1]);
+                }
+            }
+        }
+    }
+    acc
+}
+
+/// The envelope of two capped lines that are not one falling and one rising: split
+/// where each meets its cap, then at most one crossing per sub-interval.
+fn two_same(acc: &mut (f64, f64), a: f64, b: f64, l: [f64; 2], r: [f64; 2], cap: [f64; 2]) {
+    let mut ts = [1.0f64; 3];
+    let mut ns = 0;
+    for i in 0..2 {
+        if (l[i] - cap[i]) * (r[i] - cap[i]) < 0.0 {
+            ts[ns] = (cap[i] - l[i]) / (r[i] - l[i]);
+            ns += 1;
+        }
+    }
+    if ns == 2 && ts[0] > ts[1] {
+        ts.swap(0, 1);
+    }
+    ts[ns] = 1.0;
+    let w = b - a;
+    let mut ta = 0.0;
+    for &tb in &ts[..=ns] {
+        if tb <= ta {
+            continue;
+        }
+        let mut ga = [0.0; 2];
+        let mut gb = [0.0; 2];
+        for i in 0..2 {
+            let s = r[i] - l[i];
+            ga[i] = fmin(l[i] + s * ta, cap[i]);
+            gb[i] = fmin(l[i] + s * tb, cap[i]);
+        }
+        let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
+        let (d0, d1) = (ga[0] - ga[1], gb[0] - gb[1]);
+        if d0 >= 0.0 && d1 >= 0.0 {
+            piece(acc, xa, ga[0], xb, gb[0]);
+        } else if d0 <= 0.0 && d1 <= 0.0 {
+            piece(acc, xa, ga[1], xb, gb[1]);
+        } else {
+            // The lines cross inside: the higher one at `xa` first.
+            let t = d0 / (d0 - d1);
+            let xm = xa + t * (xb - xa);
+            let ym = ga[0] + (gb[0] - ga[0]) * t;
+            let (f, g) = if d0 > 0.0 { (0, 1) } else { (1, 0) };
+            piece(acc, xa, ga[f], xm, ym);
+            piece(acc, xm, ym, xb, gb[g]);
+        }
+        ta = tb;
     }
 }
 

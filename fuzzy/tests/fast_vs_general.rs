@@ -131,13 +131,24 @@ fn engine(seed: u64) -> Case {
             .defuzzifier(defuzzifiers[r.below(defuzzifiers.len())])
             .default_value(0.0);
         v.accumulation = Some(accus[r.below(accus.len())]);
-        for name in term_names(n) {
-            let h = if r.chance(0.3) {
-                r.range(0.2, 1.0)
+        // Half of the outputs are partitions (overlaps at most pairwise: the fastest
+        // cells), as controllers usually have.
+        let partition = r.chance(0.5);
+        let step = 2.0 / (n - 1) as f64;
+        for (k, name) in term_names(n).into_iter().enumerate() {
+            let h = if r.chance(0.3) { r.range(0.2, 1.0) } else { 1.0 };
+            let s = if partition {
+                let c = -1.0 + step * k as f64;
+                let (a, b) = (c - step * r.range(0.5, 1.0), c + step * r.range(0.5, 1.0));
+                if r.chance(0.5) {
+                    Shape::triangle(a, c, b)
+                } else {
+                    Shape::points(&[(a, 0.0), (c, 1.0), (b, 0.0)])
+                }
             } else {
-                1.0
+                shape(r, false)
             };
-            v = v.term_def(TermDef::new(name, shape(r, false)).with_height(h));
+            v = v.term_def(TermDef::new(name, s).with_height(h));
         }
         out_terms.push(n);
         def = def.output(v);
