@@ -699,28 +699,24 @@ impl Cells {
                 sp.1 = ci as u32 + 1;
             }
         }
-        let pairs = cells
-            .iter()
-            .all(|c| c.end - c.start <= 2)
-            .then(|| {
-                cells
-                    .iter()
-                    .map(|c| {
-                        let mut p = Pair {
-                            a: c.a,
-                            b: c.b,
-                            t: [verts.len() as u32; 2],
-                            l: [0.0; 2],
-                            r: [0.0; 2],
-                        };
-                        for (k, line) in lines[c.start as usize..c.end as usize].iter().enumerate()
-                        {
-                            (p.t[k], p.l[k], p.r[k]) = (line.term, line.l, line.r);
-                        }
-                        p
-                    })
-                    .collect()
-            });
+        let pairs = cells.iter().all(|c| c.end - c.start <= 2).then(|| {
+            cells
+                .iter()
+                .map(|c| {
+                    let mut p = Pair {
+                        a: c.a,
+                        b: c.b,
+                        t: [verts.len() as u32; 2],
+                        l: [0.0; 2],
+                        r: [0.0; 2],
+                    };
+                    for (k, line) in lines[c.start as usize..c.end as usize].iter().enumerate() {
+                        (p.t[k], p.l[k], p.r[k]) = (line.term, line.l, line.r);
+                    }
+                    p
+                })
+                .collect()
+        });
         Cells {
             cells: cells.into_boxed_slice(),
             lines: lines.into_boxed_slice(),

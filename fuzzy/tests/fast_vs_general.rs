@@ -136,7 +136,11 @@ fn engine(seed: u64) -> Case {
         let partition = r.chance(0.5);
         let step = 2.0 / (n - 1) as f64;
         for (k, name) in term_names(n).into_iter().enumerate() {
-            let h = if r.chance(0.3) { r.range(0.2, 1.0) } else { 1.0 };
+            let h = if r.chance(0.3) {
+                r.range(0.2, 1.0)
+            } else {
+                1.0
+            };
             let s = if partition {
                 let c = -1.0 + step * k as f64;
                 let (a, b) = (c - step * r.range(0.5, 1.0), c + step * r.range(0.5, 1.0));
