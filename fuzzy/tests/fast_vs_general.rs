@@ -266,10 +266,19 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
         // to agree where the plateau is unique to well above rounding.
         for (o, (a, b)) in yf.iter().zip(&ys).enumerate() {
             let d = def.outputs[o].defuzzifier;
-            let tol = if d == Defuzzifier::Centroid || d == Defuzzifier::Bisector {
-                2e-12
-            } else {
+            // When every activation is tiny (a far Gaussian tail) the general sweep loses
+            // relative precision (seen: 5e-8 off at degrees near 1e-11, where the fast
+            // path matched an exact rational computation), so compare loosely there.
+            let top = ef
+                .output_term_degrees(OutputId(o))
+                .iter()
+                .fold(0.0f64, |m, &v| m.max(v));
+            let tol = if d != Defuzzifier::Centroid && d != Defuzzifier::Bisector {
                 1e-9
+            } else if top < 1e-6 {
+                1e-6
+            } else {
+                2e-12
             };
             let ok = close(*a, *b, tol);
             let maxima = !(d == Defuzzifier::Centroid || d == Defuzzifier::Bisector);
