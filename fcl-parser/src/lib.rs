@@ -30,6 +30,7 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod error;
+pub mod format;
 pub mod lex;
 pub mod lint;
 pub mod lower;

@@ -165,7 +165,47 @@ fn atom(e: &Expr, out: &mut String) {
 }
 
 fn range(r: Option<(f64, f64)>) -> Option<String> {
-    r.map(|(a, b)| format!("    RANGE := ({} .. {});\n", num(a), num(b)))
+    r.map(|(a, b)| format!("    RANGE := ({} .. {});", num(a), num(b)))
+}
+
+/// Which section of a function block a line belongs to, for [`Anchor`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(crate) enum Part {
+    VarInput,
+    VarOutput,
+    Fuzzify,
+    Defuzzify,
+}
+
+/// What a line of the canonical text says, independent of where the source said it: the
+/// formatter attaches each comment of the source to one of these (names in lower case,
+/// since FCL identifiers are case-insensitive; rule blocks and rules by position).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) enum Anchor {
+    /// A blank line.
+    Blank,
+    /// `FUNCTION_BLOCK` of the `usize`-th block of the file.
+    Fb(usize),
+    /// `END_FUNCTION_BLOCK`.
+    FbEnd(usize),
+    /// `VAR_INPUT` / `VAR_OUTPUT`, or `FUZZIFY v` / `DEFUZZIFY v` (with the variable).
+    Open(usize, Part, String),
+    /// The matching `END_VAR`, `END_FUZZIFY`, `END_DEFUZZIFY`.
+    Close(usize, Part, String),
+    /// `v : REAL;` in a VAR section.
+    Decl(usize, String),
+    /// `TERM t` of variable `v`.
+    Term(usize, String, String),
+    /// `RANGE`, `METHOD`, `ACCU`, `DEFAULT`, `LOCK`, `ENABLED` of a variable.
+    VarItem(usize, String, &'static str),
+    /// `RULEBLOCK`: the k-th of its function block.
+    Rb(usize, usize),
+    /// `END_RULEBLOCK`.
+    RbEnd(usize, usize),
+    /// `AND`, `OR`, `ACT`, `ACCU`, `ENABLED` of a rule block.
+    RbItem(usize, usize, &'static str),
+    /// The j-th rule of the k-th rule block.
+    Rule(usize, usize, usize),
 }
 
 /// Writes a single engine definition as one FUNCTION_BLOCK.
@@ -174,100 +214,160 @@ fn range(r: Option<(f64, f64)>) -> Option<String> {
 /// definition built in code must use FCL identifiers (a letter or `_`, then letters, digits
 /// and `_`; not a keyword such as `RANGE`) for the text to read back.
 pub fn write(def: &EngineDef) -> String {
+    let mut lines = Vec::new();
+    write_lines(def, 0, &mut lines);
+    join(&lines)
+}
+
+pub(crate) fn join(lines: &[(Anchor, String)]) -> String {
     let mut s = String::new();
+    for (_, l) in lines {
+        s.push_str(l);
+        s.push('\n');
+    }
+    s
+}
+
+/// The canonical text of `def` as lines, each with what it says; `fb` is the block's
+/// position in its file.
+pub(crate) fn write_lines(def: &EngineDef, fb: usize, out: &mut Vec<(Anchor, String)>) {
+    let key = |n: &str| n.to_ascii_lowercase();
+    let mut line = |a: Anchor, text: String| out.push((a, text));
     if def.name.is_empty() {
         // jFuzzyLogic allows an unnamed block; keep it unnamed so the text reads back equal
-        s.push_str("FUNCTION_BLOCK\n\n");
+        line(Anchor::Fb(fb), "FUNCTION_BLOCK".into());
     } else {
-        let _ = writeln!(s, "FUNCTION_BLOCK {}\n", def.name);
+        line(Anchor::Fb(fb), format!("FUNCTION_BLOCK {}", def.name));
     }
-    if !def.inputs.is_empty() {
-        s.push_str("VAR_INPUT\n");
-        for v in &def.inputs {
-            let _ = writeln!(s, "    {} : REAL;", v.name);
+    line(Anchor::Blank, String::new());
+    for (part, vars) in [
+        (
+            Part::VarInput,
+            def.inputs.iter().map(|v| &v.name).collect::<Vec<_>>(),
+        ),
+        (
+            Part::VarOutput,
+            def.outputs.iter().map(|v| &v.name).collect(),
+        ),
+    ] {
+        if vars.is_empty() {
+            continue;
         }
-        s.push_str("END_VAR\n\n");
-    }
-    if !def.outputs.is_empty() {
-        s.push_str("VAR_OUTPUT\n");
-        for v in &def.outputs {
-            let _ = writeln!(s, "    {} : REAL;", v.name);
+        let kw = if part == Part::VarInput {
+            "VAR_INPUT"
+        } else {
+            "VAR_OUTPUT"
+        };
+        line(Anchor::Open(fb, part, String::new()), kw.into());
+        for n in vars {
+            line(Anchor::Decl(fb, key(n)), format!("    {n} : REAL;"));
         }
-        s.push_str("END_VAR\n\n");
+        line(Anchor::Close(fb, part, String::new()), "END_VAR".into());
+        line(Anchor::Blank, String::new());
     }
+    let item = |v: &str, what: &'static str| Anchor::VarItem(fb, key(v), what);
     for v in &def.inputs {
         let trivial = v.terms.is_empty() && v.range.is_none() && v.enabled && !v.lock_range;
         if trivial {
             continue;
         }
-        let _ = writeln!(s, "FUZZIFY {}", v.name);
+        let k = key(&v.name);
+        line(
+            Anchor::Open(fb, Part::Fuzzify, k.clone()),
+            format!("FUZZIFY {}", v.name),
+        );
         if let Some(r) = range(v.range) {
-            s.push_str(&r);
+            line(item(&v.name, "range"), r);
         }
         for t in &v.terms {
-            let _ = writeln!(s, "    {}", term(t));
+            line(
+                Anchor::Term(fb, k.clone(), key(&t.name)),
+                format!("    {}", term(t)),
+            );
         }
         if v.lock_range {
-            s.push_str("    LOCK : RANGE;\n");
+            line(item(&v.name, "lock"), "    LOCK : RANGE;".into());
         }
         if !v.enabled {
-            s.push_str("    ENABLED : FALSE;\n");
+            line(item(&v.name, "enabled"), "    ENABLED : FALSE;".into());
         }
-        s.push_str("END_FUZZIFY\n\n");
+        line(Anchor::Close(fb, Part::Fuzzify, k), "END_FUZZIFY".into());
+        line(Anchor::Blank, String::new());
     }
     for v in &def.outputs {
-        let _ = writeln!(s, "DEFUZZIFY {}", v.name);
+        let k = key(&v.name);
+        line(
+            Anchor::Open(fb, Part::Defuzzify, k.clone()),
+            format!("DEFUZZIFY {}", v.name),
+        );
         for t in &v.terms {
-            let _ = writeln!(s, "    {}", term(t));
+            line(
+                Anchor::Term(fb, k.clone(), key(&t.name)),
+                format!("    {}", term(t)),
+            );
         }
-        let _ = writeln!(s, "    METHOD : {};", defuzzifier_name(v.defuzzifier));
+        line(
+            item(&v.name, "method"),
+            format!("    METHOD : {};", defuzzifier_name(v.defuzzifier)),
+        );
         if let Some(a) = v.accumulation {
-            let _ = writeln!(s, "    ACCU : {};", snorm_name(a));
+            line(
+                item(&v.name, "accu"),
+                format!("    ACCU : {};", snorm_name(a)),
+            );
         }
-        match (v.default, v.hold_previous) {
-            (Some(d), false) => {
-                let _ = writeln!(s, "    DEFAULT := {};", num(d));
-            }
-            (Some(d), true) => {
-                let _ = writeln!(s, "    DEFAULT := {} | NC;", num(d));
-            }
-            (None, true) => s.push_str("    DEFAULT := NC;\n"),
-            (None, false) => s.push_str("    DEFAULT := nan;\n"),
-        }
+        let default = match (v.default, v.hold_previous) {
+            (Some(d), false) => format!("    DEFAULT := {};", num(d)),
+            (Some(d), true) => format!("    DEFAULT := {} | NC;", num(d)),
+            (None, true) => "    DEFAULT := NC;".into(),
+            (None, false) => "    DEFAULT := nan;".into(),
+        };
+        line(item(&v.name, "default"), default);
         if let Some(r) = range(v.range) {
-            s.push_str(&r);
+            line(item(&v.name, "range"), r);
         }
         if v.lock_range {
-            s.push_str("    LOCK : RANGE;\n");
+            line(item(&v.name, "lock"), "    LOCK : RANGE;".into());
         }
         if !v.enabled {
-            s.push_str("    ENABLED : FALSE;\n");
+            line(item(&v.name, "enabled"), "    ENABLED : FALSE;".into());
         }
-        s.push_str("END_DEFUZZIFY\n\n");
+        line(
+            Anchor::Close(fb, Part::Defuzzify, k),
+            "END_DEFUZZIFY".into(),
+        );
+        line(Anchor::Blank, String::new());
     }
-    for b in &def.rule_blocks {
+    for (k, b) in def.rule_blocks.iter().enumerate() {
         if b.name.is_empty() {
-            s.push_str("RULEBLOCK\n");
+            line(Anchor::Rb(fb, k), "RULEBLOCK".into());
         } else {
-            let _ = writeln!(s, "RULEBLOCK {}", b.name);
+            line(Anchor::Rb(fb, k), format!("RULEBLOCK {}", b.name));
         }
-        let _ = writeln!(s, "    AND : {};", tnorm_name(b.and));
-        let _ = writeln!(s, "    OR : {};", snorm_name(b.or));
-        let _ = writeln!(s, "    ACT : {};", tnorm_name(b.activation));
+        let op = |what| Anchor::RbItem(fb, k, what);
+        line(op("and"), format!("    AND : {};", tnorm_name(b.and)));
+        line(op("or"), format!("    OR : {};", snorm_name(b.or)));
+        line(
+            op("act"),
+            format!("    ACT : {};", tnorm_name(b.activation)),
+        );
         if let Some(a) = b.accumulation {
-            let _ = writeln!(s, "    ACCU : {};", snorm_name(a));
+            line(op("accu"), format!("    ACCU : {};", snorm_name(a)));
         }
         if !b.enabled {
-            s.push_str("    ENABLED : FALSE;\n");
+            line(op("enabled"), "    ENABLED : FALSE;".into());
         }
-        for (i, r) in b.rules.iter().enumerate() {
-            let label = r.label.clone().unwrap_or_else(|| (i + 1).to_string());
-            let _ = writeln!(s, "    RULE {label} : {};", rule_text(r));
+        for (j, r) in b.rules.iter().enumerate() {
+            let label = r.label.clone().unwrap_or_else(|| (j + 1).to_string());
+            line(
+                Anchor::Rule(fb, k, j),
+                format!("    RULE {label} : {};", rule_text(r)),
+            );
         }
-        s.push_str("END_RULEBLOCK\n\n");
+        line(Anchor::RbEnd(fb, k), "END_RULEBLOCK".into());
+        line(Anchor::Blank, String::new());
     }
-    s.push_str("END_FUNCTION_BLOCK\n");
-    s
+    line(Anchor::FbEnd(fb), "END_FUNCTION_BLOCK".into());
 }
 
 /// A rule as FCL text, `IF ... THEN ... [WITH w]`, without label and `;`.
@@ -305,4 +405,18 @@ pub fn rule_text(r: &Rule) -> String {
 /// Writes several engines as one file of several FUNCTION_BLOCKs.
 pub fn write_all<'a>(defs: impl IntoIterator<Item = &'a EngineDef>) -> String {
     defs.into_iter().map(write).collect::<Vec<_>>().join("\n")
+}
+
+/// [`write_all`] as lines with anchors; blocks are separated by a blank line.
+pub(crate) fn write_all_lines<'a>(
+    defs: impl IntoIterator<Item = &'a EngineDef>,
+) -> Vec<(Anchor, String)> {
+    let mut out = Vec::new();
+    for (fb, d) in defs.into_iter().enumerate() {
+        if fb > 0 {
+            out.push((Anchor::Blank, String::new()));
+        }
+        write_lines(d, fb, &mut out);
+    }
+    out
 }

@@ -176,48 +176,57 @@ fn explain_lists_degrees_and_fired_rules() {
 }
 
 #[test]
-fn fmt_is_canonical_and_write_replaces_the_file() {
+fn fmt_keeps_comments_checks_and_writes_the_file() {
     let src = fixture("valid/iec_valve.fcl");
+    let original_text = std::fs::read_to_string(&src).expect("read");
     let o = fcl(&["fmt", &src]);
-    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = stdout(&o);
-    let original = fcl_parser::parse(&std::fs::read_to_string(&src).expect("read")).expect("parse");
+    let original = fcl_parser::parse(&original_text).expect("parse");
     assert_eq!(
         fcl_parser::parse(&text).expect("formatted parses"),
         original
     );
+    // the fixture's comments are all in the output
+    let comments =
+        fcl_parser::lex::comments(&original_text, fcl_parser::Dialect::Tolerant).expect("lex");
+    assert!(!comments.is_empty());
+    for c in &comments {
+        let c = original_text[c.start()..c.end()].trim_end();
+        assert!(text.contains(c), "lost {c:?}:\n{text}");
+    }
     let copy = tmp("valve.fcl");
     std::fs::copy(&src, &copy).expect("copy");
-    // the fixture has comments, which the formatter does not keep: --write refuses, warns
-    // and leaves the file alone unless told to drop them
-    let before = std::fs::read_to_string(&copy).expect("read");
-    let refused = fcl(&["fmt", copy.to_str().expect("utf8"), "--write"]);
-    assert_eq!(refused.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&refused.stderr).to_string();
-    assert!(err.contains("comment"), "{err}");
-    assert_eq!(std::fs::read_to_string(&copy).expect("read"), before);
-    let w = fcl(&[
-        "fmt",
-        copy.to_str().expect("utf8"),
-        "--write",
-        "--drop-comments",
-    ]);
-    assert_eq!(w.status.code(), Some(0));
+    let copy_s = copy.to_str().expect("utf8");
+    // --check: the fixture is not canonical; nothing is written
+    let check = fcl(&["fmt", copy_s, "--check"]);
+    assert_eq!(check.status.code(), Some(1));
+    assert!(
+        stderr(&check).contains("not canonically formatted"),
+        "{}",
+        stderr(&check)
+    );
+    assert_eq!(std::fs::read_to_string(&copy).expect("read"), original_text);
+    let w = fcl(&["fmt", copy_s, "--write"]);
+    assert_eq!(w.status.code(), Some(0), "{}", stderr(&w));
     assert_eq!(std::fs::read_to_string(&copy).expect("read"), text);
-    // the result has no comments left, so a plain --write is accepted
-    let again = fcl(&["fmt", copy.to_str().expect("utf8"), "--write"]);
-    assert_eq!(again.status.code(), Some(0));
-    // idempotent
-    assert_eq!(stdout(&fcl(&["fmt", copy.to_str().expect("utf8")])), text);
-    // an invalid file is left alone
+    // idempotent, and now --check passes
+    assert_eq!(stdout(&fcl(&["fmt", copy_s])), text);
+    assert_eq!(fcl(&["fmt", copy_s, "--check"]).status.code(), Some(0));
+    // --drop-comments leaves them out
+    let bare = stdout(&fcl(&["fmt", copy_s, "--drop-comments"]));
+    assert!(
+        fcl_parser::lex::comments(&bare, fcl_parser::Dialect::Tolerant)
+            .expect("lex")
+            .is_empty()
+    );
+    assert_eq!(fcl_parser::parse(&bare).expect("parses"), original);
+    // an invalid file is left alone, with a located error
     let bad = tmp("bad.fcl");
     std::fs::write(&bad, "FUNCTION_BLOCK\n").expect("write");
-    assert_eq!(
-        fcl(&["fmt", bad.to_str().expect("utf8"), "--write"])
-            .status
-            .code(),
-        Some(1)
-    );
+    let r = fcl(&["fmt", bad.to_str().expect("utf8"), "--write"]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(stderr(&r).contains("bad.fcl:"), "{}", stderr(&r));
     assert_eq!(
         std::fs::read_to_string(&bad).expect("read"),
         "FUNCTION_BLOCK\n"

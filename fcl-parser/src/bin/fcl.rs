@@ -68,15 +68,18 @@ enum Cmd {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
-    /// Print the file in canonical formatting. Comments are not kept yet: they are counted
-    /// on stderr, and `--write` refuses a file that has any unless `--drop-comments` is given.
+    /// Print the file in canonical formatting, keeping its comments (each next to the item
+    /// it was written beside).
     Fmt {
         /// FCL file.
         file: PathBuf,
         /// Replace the file (written to a temporary file, then renamed).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "check")]
         write: bool,
-        /// With `--write`: replace a file even though its comments will be lost.
+        /// Change nothing; exit with status 1 if the file is not canonically formatted.
+        #[arg(long)]
+        check: bool,
+        /// Leave the comments out.
         #[arg(long)]
         drop_comments: bool,
     },
@@ -156,8 +159,9 @@ fn main() -> ExitCode {
         Cmd::Fmt {
             file,
             write,
+            check,
             drop_comments,
-        } => fmt(&file, dialect, write, drop_comments),
+        } => fmt(&file, dialect, write, check, drop_comments),
         Cmd::Surface {
             file,
             block,
@@ -455,30 +459,38 @@ fn write_atomic(path: &Path, data: &[u8]) -> Res<()> {
     Ok(())
 }
 
-fn fmt(path: &Path, dialect: Dialect, write: bool, drop_comments: bool) -> Res<()> {
-    let doc = load(path, dialect, false, false)?;
-    let text = fcl_parser::write::write_all(doc.blocks.iter().map(|b| b.def()));
-    // the canonical form is written from the engine definition, which has no comments:
-    // say so rather than delete a control engineer's notes silently
-    let src = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let found = std::str::from_utf8(&src)
-        .ok()
-        .and_then(|s| fcl_parser::lex::comments(s, dialect).ok().map(|c| (s, c)));
-    if let Some((s, c)) = found.filter(|(_, c)| !c.is_empty()) {
-        let (line, col) = fcl_parser::span::LineIndex::new(s.as_bytes()).line_col(c[0].start());
-        eprintln!(
-            "warning: {}:{line}:{col}: `fcl fmt` does not keep comments yet; {} comment(s) are not in the output",
-            path.display(),
-            c.len()
-        );
-        if write && !drop_comments {
-            return Err(Fail::Msg(format!(
-                "{} not rewritten: its comments would be lost (add --drop-comments to rewrite it anyway)",
-                path.display()
-            )));
+fn fmt(path: &Path, dialect: Dialect, write: bool, check: bool, drop_comments: bool) -> Res<()> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let shown = path.display().to_string();
+    let opts = Options {
+        dialect,
+        lints: false,
+    };
+    let result = match std::str::from_utf8(&bytes) {
+        Ok(src) if drop_comments => fcl_parser::load_str(src, &opts)
+            .map(|doc| fcl_parser::write::write_all(doc.blocks.iter().map(|b| b.def()))),
+        Ok(src) => fcl_parser::format::format(src, &opts).map(|f| f.text),
+        // the loader words the UTF-8 error with its position
+        Err(_) => fcl_parser::load_bytes(&bytes, &opts).map(|_| String::new()),
+    };
+    let text = match result {
+        Ok(t) => t,
+        Err(e) => {
+            eprint!("{}", e.render(&bytes, &shown, err_style()));
+            return Err(Fail::Reported);
         }
+    };
+    if check {
+        if text.as_bytes() == bytes.as_slice() {
+            return Ok(());
+        }
+        eprintln!("{shown}: not canonically formatted (run `fcl fmt --write {shown}`)");
+        return Err(Fail::Reported);
     }
     if write {
+        if text.as_bytes() == bytes.as_slice() {
+            return Ok(());
+        }
         write_atomic(path, text.as_bytes())
     } else {
         std::io::stdout().write_all(text.as_bytes())?;
