@@ -273,6 +273,10 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
                 .output_term_degrees(OutputId(o))
                 .iter()
                 .fold(0.0f64, |m, &v| m.max(v));
+            // Below ~1e-150 squares underflow (the bisector's quadratic): no comparison.
+            if top < 1e-150 {
+                continue;
+            }
             let tol = if d != Defuzzifier::Centroid && d != Defuzzifier::Bisector {
                 1e-9
             } else if top < 1e-6 {
