@@ -71,6 +71,14 @@
 //! with constant piecewise-linear terms get precomputed cells (merged breakpoints with
 //! each term's line on each cell), so defuzzification neither sorts nor searches; with
 //! MAX accumulation degrees are aggregated per term before the set is built.
+//! Each input is cut at the merged breakpoints of its terms: fuzzification finds the
+//! slot of the value once and evaluates only the terms that are not zero there, as
+//! lines with the same arithmetic as the terms themselves. Rule blocks that are rule
+//! tables (one term of each of the same inputs per rule, AND = MIN or PROD) enumerate
+//! the combinations of non-zero terms instead of visiting every rule, so their cost grows
+//! with the rules that fire. COG of MAX-accumulated outputs visits only the cells spanned
+//! by active terms, in closed form per cell. [`Engine::new_general`] builds the same
+//! engine without these paths: the reference the tests hold them to.
 //! `fuzzy::samples` holds the benchmark engines.
 
 // Tests may unwrap: a panic there is a failing test, not a user-facing crash.
