@@ -458,7 +458,18 @@ fn emit_cell(
         ga.clear();
         gb.clear();
         for src in srcs {
-            let (va, vb) = src.at(ta, tb);
+            let (mut va, mut vb) = src.at(ta, tb);
+            // Exactly at the cap where the line meets it (see `emit_small`): the same
+            // expression as the split, so equal bit for bit.
+            if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
+                let x = xl + (src.d - src.l) / (src.r - src.l) * (xr - xl);
+                if a == x {
+                    va = src.d;
+                }
+                if b == x {
+                    vb = src.d;
+                }
+            }
             ga.push(va);
             gb.push(vb);
         }
@@ -493,9 +504,12 @@ fn emit_small(xl: f64, xr: f64, srcs: &[Src], mode: Mode, sink: &mut Sink<'_>) {
     // Crossing points, then the cell's right end as a sentinel.
     let mut splits = [0.0f64; SMALL + 1];
     let mut n_split = 0;
-    for src in srcs {
+    // Where each clipped source meets its cap (NaN: nowhere inside).
+    let mut cross = [f64::NAN; SMALL];
+    for (i, src) in srcs.iter().enumerate() {
         if src.clip && (src.l - src.d) * (src.r - src.d) < 0.0 {
             let x = xl + (src.d - src.l) / (src.r - src.l) * (xr - xl);
+            cross[i] = x;
             let mut j = n_split;
             while j > 0 && splits[j - 1] > x {
                 splits[j] = splits[j - 1];
@@ -518,6 +532,14 @@ fn emit_small(xl: f64, xr: f64, srcs: &[Src], mode: Mode, sink: &mut Sink<'_>) {
         let (ta, tb) = ((a - xl) * inv, (b - xl) * inv);
         for (i, src) in srcs.iter().enumerate() {
             (ga[i], gb[i]) = src.at(ta, tb);
+            // At its crossing a clipped source is exactly at its cap; the line evaluated
+            // there is off by rounding, which matters when the cap is tiny.
+            if a == cross[i] {
+                ga[i] = src.d;
+            }
+            if b == cross[i] {
+                gb[i] = src.d;
+            }
         }
         match (mode, n) {
             (Mode::Max, 1) => sink.push(a, ga[0], b, gb[0]),
@@ -937,9 +959,11 @@ fn pair_cells(pairs: &[Pair], src: &[(f64, f64)]) -> (f64, f64) {
 fn two_same(acc: &mut (f64, f64), a: f64, b: f64, l: [f64; 2], r: [f64; 2], cap: [f64; 2]) {
     let mut ts = [1.0f64; 3];
     let mut ns = 0;
+    let mut cross = [f64::NAN; 2];
     for i in 0..2 {
         if (l[i] - cap[i]) * (r[i] - cap[i]) < 0.0 {
             ts[ns] = (cap[i] - l[i]) / (r[i] - l[i]);
+            cross[i] = ts[ns];
             ns += 1;
         }
     }
@@ -959,6 +983,13 @@ fn two_same(acc: &mut (f64, f64), a: f64, b: f64, l: [f64; 2], r: [f64; 2], cap:
             let s = r[i] - l[i];
             ga[i] = fmin(l[i] + s * ta, cap[i]);
             gb[i] = fmin(l[i] + s * tb, cap[i]);
+            // Exactly at the cap where the line meets it (see `emit_small`).
+            if ta == cross[i] {
+                ga[i] = cap[i];
+            }
+            if tb == cross[i] {
+                gb[i] = cap[i];
+            }
         }
         let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
         let (d0, d1) = (ga[0] - ga[1], gb[0] - gb[1]);
@@ -1055,10 +1086,13 @@ fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sin
                 // Parameters in (0, 1) where a line crosses its cap, sorted, then 1.
                 let mut ts = [1.0f64; SMALL + 1];
                 let mut ns = 0;
+                // Where each line meets its cap (NaN: nowhere inside).
+                let mut cross = [f64::NAN; SMALL];
                 for i in 0..n {
                     let (li, ri, ci) = (l[i], r[i], cap[i]);
                     if (li - ci) * (ri - ci) < 0.0 {
                         let t = (ci - li) / (ri - li);
+                        cross[i] = t;
                         let mut j = ns;
                         while j > 0 && ts[j - 1] > t {
                             ts[j] = ts[j - 1];
@@ -1081,6 +1115,13 @@ fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sin
                         let s = r[i] - l[i];
                         ga[i] = fmin(l[i] + s * ta, cap[i]);
                         gb[i] = fmin(l[i] + s * tb, cap[i]);
+                        // Exactly at the cap where the line meets it (see `emit_small`).
+                        if ta == cross[i] {
+                            ga[i] = cap[i];
+                        }
+                        if tb == cross[i] {
+                            gb[i] = cap[i];
+                        }
                     }
                     let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
                     if n == 2 {
@@ -1398,6 +1439,35 @@ mod tests {
         assert_eq!(from_pieces(Defuzzifier::SmallestOfMaximum, &p), Some(1.0));
         assert_eq!(from_pieces(Defuzzifier::LargestOfMaximum, &p), Some(3.0));
         assert_eq!(from_pieces(Defuzzifier::MeanOfMaximum, &p), Some(2.0));
+    }
+
+    #[test]
+    fn tiny_caps_keep_relative_precision() {
+        // A line rising from 0 on [0.5, 1] clipped at a tiny cap: its crossing rounds onto
+        // the cell's left end, where the value must be the cap, not the line's 0 (that
+        // would halve the area). A second, zero source avoids the one-source shortcut.
+        let d = 1e-30;
+        let src = |l: f64, r: f64| Src {
+            term: 0,
+            clip: true,
+            d,
+            cursor: 0,
+            l,
+            r,
+        };
+        let mut out = Vec::new();
+        let mut sink = Sink::new(&mut out, false);
+        emit_small(
+            0.5,
+            1.0,
+            &[src(0.0, 1.0), src(0.0, 0.0)],
+            Mode::Max,
+            &mut sink,
+        );
+        // Exact: the rectangle of height d on [0.5, 1].
+        assert!((sink.area2 / d - 1.0).abs() < 1e-12, "area {}", sink.area2);
+        let c = sink.centroid().unwrap();
+        assert!((c - 0.75).abs() < 1e-12, "centroid {c}");
     }
 
     #[test]

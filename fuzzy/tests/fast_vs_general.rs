@@ -266,9 +266,8 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
         // to agree where the plateau is unique to well above rounding.
         for (o, (a, b)) in yf.iter().zip(&ys).enumerate() {
             let d = def.outputs[o].defuzzifier;
-            // When every activation is tiny (a far Gaussian tail) the general sweep loses
-            // relative precision (seen: 5e-8 off at degrees near 1e-11, where the fast
-            // path matched an exact rational computation), so compare loosely there.
+            // Tiny activations (far Gaussian tails) are where rounding at a cap crossing
+            // used to dominate (both paths now pin the value there to the cap).
             let top = ef
                 .output_term_degrees(OutputId(o))
                 .iter()
@@ -280,7 +279,7 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
             let tol = if d != Defuzzifier::Centroid && d != Defuzzifier::Bisector {
                 1e-9
             } else if top < 1e-6 {
-                1e-6
+                1e-9
             } else {
                 2e-12
             };
@@ -306,8 +305,10 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
                 ef.output_term_degrees(OutputId(o)),
                 es.output_term_degrees(OutputId(o)),
             );
+            // Sums (BSUM, NSUM, SUM) fold the rules in another order: ulps apart.
             for (da, db) in a.iter().zip(b) {
-                prop_assert!(close(*da, *db, 1e-15), "term degrees {a:?} vs {b:?}");
+                let tol = 1e-14 * db.abs().max(1.0);
+                prop_assert!(close(*da, *db, tol), "term degrees {a:?} vs {b:?}");
             }
         }
     }
