@@ -266,23 +266,17 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
         // to agree where the plateau is unique to well above rounding.
         for (o, (a, b)) in yf.iter().zip(&ys).enumerate() {
             let d = def.outputs[o].defuzzifier;
-            // Tiny activations (far Gaussian tails) are where rounding at a cap crossing
-            // used to dominate (both paths now pin the value there to the cap).
+            // Below ~1e-150 squares underflow (the bisector's quadratic): no comparison.
+            // (Tiny activations, as from far Gaussian tails, are compared: rounding at a
+            // cap crossing used to dominate there.)
             let top = ef
                 .output_term_degrees(OutputId(o))
                 .iter()
                 .fold(0.0f64, |m, &v| m.max(v));
-            // Below ~1e-150 squares underflow (the bisector's quadratic): no comparison.
             if top < 1e-150 {
                 continue;
             }
-            let tol = if d != Defuzzifier::Centroid && d != Defuzzifier::Bisector {
-                1e-9
-            } else if top < 1e-6 {
-                1e-9
-            } else {
-                2e-12
-            };
+            let tol = 2e-12;
             let ok = close(*a, *b, tol);
             let maxima = !(d == Defuzzifier::Centroid || d == Defuzzifier::Bisector);
             prop_assert!(ok || maxima, "output {o} at {x:?}: fast {a} vs general {b}");
