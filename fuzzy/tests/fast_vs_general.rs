@@ -266,24 +266,17 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
         // to agree where the plateau is unique to well above rounding.
         for (o, (a, b)) in yf.iter().zip(&ys).enumerate() {
             let d = def.outputs[o].defuzzifier;
-            // When every activation is tiny (a far Gaussian tail) the general sweep loses
-            // relative precision (seen: 5e-8 off at degrees near 1e-11, where the fast
-            // path matched an exact rational computation), so compare loosely there.
+            // Below ~1e-150 squares underflow (the bisector's quadratic): no comparison.
+            // (Tiny activations, as from far Gaussian tails, are compared: rounding at a
+            // cap crossing used to dominate there.)
             let top = ef
                 .output_term_degrees(OutputId(o))
                 .iter()
                 .fold(0.0f64, |m, &v| m.max(v));
-            // Below ~1e-150 squares underflow (the bisector's quadratic): no comparison.
             if top < 1e-150 {
                 continue;
             }
-            let tol = if d != Defuzzifier::Centroid && d != Defuzzifier::Bisector {
-                1e-9
-            } else if top < 1e-6 {
-                1e-6
-            } else {
-                2e-12
-            };
+            let tol = 2e-12;
             let ok = close(*a, *b, tol);
             let maxima = !(d == Defuzzifier::Centroid || d == Defuzzifier::Bisector);
             prop_assert!(ok || maxima, "output {o} at {x:?}: fast {a} vs general {b}");
@@ -306,8 +299,10 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
                 ef.output_term_degrees(OutputId(o)),
                 es.output_term_degrees(OutputId(o)),
             );
+            // Sums (BSUM, NSUM, SUM) fold the rules in another order: ulps apart.
             for (da, db) in a.iter().zip(b) {
-                prop_assert!(close(*da, *db, 1e-15), "term degrees {a:?} vs {b:?}");
+                let tol = 1e-14 * db.abs().max(1.0);
+                prop_assert!(close(*da, *db, tol), "term degrees {a:?} vs {b:?}");
             }
         }
     }
