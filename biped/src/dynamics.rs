@@ -123,8 +123,18 @@ impl Data {
     }
 }
 
+/// True when every entry is finite, without a branch per entry: x·0 is ±0 for finite x
+/// and NaN for ±∞ or NaN, so the sum is zero exactly when all are finite.
+fn all_finite(v: &[f64]) -> bool {
+    let mut acc = 0.0;
+    for x in v {
+        acc += x * 0.0;
+    }
+    acc == 0.0
+}
+
 fn check_finite(what: &'static str, v: &[f64; NQ]) -> Result<()> {
-    if v.iter().all(|x| x.is_finite()) {
+    if all_finite(v) {
         Ok(())
     } else {
         Err(Error::NonFinite { what, values: *v })
@@ -308,7 +318,7 @@ pub fn constrained_dynamics(
     }
     data.qdd = x;
     // Finite but huge inputs (e.g. |q̇| ~ 1e160) can still overflow; never hand out NaN.
-    if !(data.qdd.iter().chain(&data.lambda).all(|v| v.is_finite())) {
+    if !(all_finite(&data.qdd) && all_finite(&data.lambda)) {
         return Err(Error::NonFinite {
             what: "qdd (overflow from extreme inputs)",
             values: data.qdd,
@@ -323,7 +333,13 @@ pub fn constrained_dynamics(
 fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
     let M = &data.M;
     let L = &mut data.L;
-    let diag_max = (0..NQ).map(|i| M[i][i]).fold(0.0f64, f64::max);
+    // M is finite here (finite q, bounded sines and cosines): plain comparisons suffice.
+    let mut diag_max = 0.0f64;
+    for i in 0..NQ {
+        if M[i][i] > diag_max {
+            diag_max = M[i][i];
+        }
+    }
     for j in 0..NQ {
         let mut piv = M[j][j];
         for k in 0..j {
