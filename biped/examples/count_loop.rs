@@ -84,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             tau[i] = (2.0 * (target[i] - q[i]) - 0.3 * qd[i]).clamp(-tmax, tmax);
                         }
                     } else {
-                        let y = kinematics::g_position(&model, q)[1];
+                        let y = kinematics::g_horizontal(&model, q);
                         failed |= ctrl.evaluate(y, q, qd, tau).is_err();
                     }
                 };
