@@ -56,6 +56,7 @@ fn bench(c: &mut Criterion) {
         let opts = Options {
             dialect: Dialect::Tolerant,
             lints: false,
+            ..Options::default()
         };
         g.bench_with_input(
             BenchmarkId::new("load", format!("{mb}MB")),

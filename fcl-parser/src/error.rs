@@ -12,6 +12,16 @@ pub enum Error {
         /// The diagnostics, errors first.
         diagnostics: Vec<Diagnostic>,
     },
+    /// The text exceeds one of the implementation limits of [`crate::Limits`].
+    #[error("invalid FCL: {}", .diagnostic.message)]
+    LimitExceeded {
+        /// Which limit.
+        limit: crate::Limit,
+        /// Its value.
+        max: usize,
+        /// Where: the first item over the limit.
+        diagnostic: Diagnostic,
+    },
     /// A function block was asked for by a name the file does not have.
     #[error("no FUNCTION_BLOCK named `{name}` (the file has: {})", .available.join(", "))]
     NoSuchBlock {
@@ -48,6 +58,9 @@ impl Error {
     pub fn render(&self, source: &[u8], path: &str, style: Style) -> String {
         match self {
             Error::Invalid { diagnostics } => render(diagnostics, source, path, style),
+            Error::LimitExceeded { diagnostic, .. } => {
+                render(std::slice::from_ref(diagnostic), source, path, style)
+            }
             other => format!("{path}: error: {other}\n"),
         }
     }
@@ -56,6 +69,7 @@ impl Error {
     pub fn diagnostics(&self) -> &[Diagnostic] {
         match self {
             Error::Invalid { diagnostics } => diagnostics,
+            Error::LimitExceeded { diagnostic, .. } => std::slice::from_ref(diagnostic),
             _ => &[],
         }
     }

@@ -24,6 +24,33 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! Implementation limits: IEC 61131-7's Data Check List (Table 6.2-1) asks an
+//! implementation to declare its limits. They are [`Limits`] (identifier length; inputs,
+//! outputs, terms, points, rules and rule blocks; subconditions and subconclusions per
+//! rule; nesting depth of parentheses, 256 at most; line comments exist), set through
+//! [`Options::limits`], with generous defaults (a generated 8 MB file of 126 000 rules
+//! loads). A file beyond one is rejected with [`Error::LimitExceeded`], which names the
+//! limit and points at the first item over it:
+//!
+//! ```
+//! use fcl_parser::{Error, Limit, Limits, Options};
+//! let src = "FUNCTION_BLOCK t
+//! VAR_INPUT x : REAL; END_VAR
+//! VAR_OUTPUT y : REAL; END_VAR
+//! FUZZIFY x TERM lo := (0, 1) (10, 0); TERM hi := (0, 0) (10, 1); END_FUZZIFY
+//! DEFUZZIFY y TERM a := 0; TERM b := 100; METHOD : COGS; DEFAULT := 0; END_DEFUZZIFY
+//! RULEBLOCK r RULE 1 : IF x IS lo THEN y IS a; RULE 2 : IF x IS hi THEN y IS b; END_RULEBLOCK
+//! END_FUNCTION_BLOCK";
+//! assert!(fcl_parser::load_str(src, &Options::default()).is_ok());
+//! let opts = Options { limits: Limits { rules: 1, ..Limits::default() }, ..Options::default() };
+//! match fcl_parser::load_str(src, &opts) {
+//!     Err(Error::LimitExceeded { limit: Limit::Rules, max: 1, diagnostic }) => {
+//!         assert_eq!(&src[diagnostic.span.start()..diagnostic.span.start() + 6], "RULE 2");
+//!     }
+//!     other => panic!("{other:?}"),
+//! }
+//! ```
+//!
 //! Fuzzing: `cd fcl-parser/fuzz && cargo fuzz run -s none parse` (stable toolchain, no
 //! sanitizer) drives [`load_bytes`] with arbitrary bytes.
 
@@ -31,6 +58,7 @@ pub mod ast;
 pub mod diagnostic;
 pub mod error;
 pub mod lex;
+pub mod limits;
 pub mod lint;
 pub mod lower;
 pub mod parse;
@@ -39,6 +67,7 @@ pub mod write;
 
 pub use diagnostic::{Diagnostic, Severity, Style};
 pub use error::Error;
+pub use limits::{Limit, Limits};
 pub use lower::LoweredBlock;
 pub use span::Span;
 pub use write::write;
@@ -67,6 +96,8 @@ pub struct Options {
     pub dialect: Dialect,
     /// Run the lints (warnings about unused terms, uncovered ranges, rules that never fire…).
     pub lints: bool,
+    /// The implementation limits (IEC 61131-7 Data Check List); see [`Limits`].
+    pub limits: Limits,
 }
 
 impl Default for Options {
@@ -74,6 +105,7 @@ impl Default for Options {
         Options {
             dialect: Dialect::Tolerant,
             lints: true,
+            limits: Limits::default(),
         }
     }
 }
@@ -146,14 +178,46 @@ const MAX_LEN: usize = u32::MAX as usize - 1;
 /// # Errors
 /// The lexical errors, or the first syntax error.
 pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File<'_>, Vec<Diagnostic>> {
+    let opts = Options {
+        dialect,
+        ..Options::default()
+    };
+    parse_limited(src, &opts).map_err(|e| e.diagnostics().to_vec())
+}
+
+/// Lexes and parses `src` with the options' dialect and limits.
+fn parse_limited<'s>(src: &'s str, opts: &Options) -> Result<ast::File<'s>, Error> {
     if src.len() > MAX_LEN {
-        return Err(vec![Diagnostic::error(
-            Span::new(0, 0),
-            "file larger than 4 GiB",
-        )]);
+        return Err(Error::Invalid {
+            diagnostics: vec![Diagnostic::error(Span::new(0, 0), "file larger than 4 GiB")],
+        });
     }
-    let toks = lex::lex(src, dialect)?;
-    parse::parse_tokens(&toks, src, dialect).map_err(|d| vec![d])
+    let limit = |(limit, max, diagnostic)| Error::LimitExceeded {
+        limit,
+        max,
+        diagnostic,
+    };
+    let toks = lex::lex(src, opts.dialect).map_err(|diagnostics| Error::Invalid { diagnostics })?;
+    limits::check_tokens(&toks, src, opts.dialect, &opts.limits).map_err(limit)?;
+    let file = parse::parse_tokens_limited(&toks, src, opts.dialect, opts.limits.depth()).map_err(
+        |(d, l)| match l {
+            Some(l) => Error::LimitExceeded {
+                limit: l,
+                max: opts.limits.depth(),
+                // the built-in maximum is part of the language accepted, not a setting
+                diagnostic: if opts.limits.depth() < Limits::MAX_NESTING_DEPTH {
+                    d.with_note(l.note())
+                } else {
+                    d
+                },
+            },
+            None => Error::Invalid {
+                diagnostics: vec![d],
+            },
+        },
+    )?;
+    limits::check_file(&file, &opts.limits).map_err(limit)?;
+    Ok(file)
 }
 
 /// Reads FCL text: parse, lower to engine definitions, validate with the engine, lint.
@@ -162,8 +226,7 @@ pub fn parse_ast(src: &str, dialect: Dialect) -> Result<ast::File<'_>, Vec<Diagn
 /// [`Error::Invalid`] with every error found (syntax errors stop at the first; semantic
 /// errors are all reported).
 pub fn load_str(src: &str, opts: &Options) -> Result<Document, Error> {
-    let file =
-        parse_ast(src, opts.dialect).map_err(|diagnostics| Error::Invalid { diagnostics })?;
+    let file = parse_limited(src, opts)?;
     let mut diags = Vec::new();
     let blocks = lower::lower_file(&file, opts.dialect, &mut diags);
     if diags.iter().any(Diagnostic::is_error) {

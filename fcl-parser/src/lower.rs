@@ -70,6 +70,9 @@ impl Hasher for Fx {
     fn write_u8(&mut self, b: u8) {
         self.write(&[b]);
     }
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
     fn write_usize(&mut self, n: usize) {
         self.0 = (self.0.rotate_left(5) ^ n as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
@@ -96,6 +99,23 @@ fn with_lower<R>(name: &str, f: impl FnOnce(&str) -> R) -> R {
         }
     }
     f(&name.to_ascii_lowercase())
+}
+
+/// The value of a label written as a decimal integer without leading zeros (so that equal
+/// values are equal labels), if it is one.
+fn canonical_number(label: &str) -> Option<u64> {
+    let b = label.as_bytes();
+    if b.is_empty() || b.len() > 18 || (b[0] == b'0' && b.len() > 1) {
+        return None;
+    }
+    let mut n = 0u64;
+    for &c in b {
+        if !c.is_ascii_digit() {
+            return None;
+        }
+        n = n * 10 + u64::from(c - b'0');
+    }
+    Some(n)
 }
 
 /// `name` lowercased, borrowed when it already is.
@@ -670,7 +690,10 @@ fn lower_block(
         let mut and: Option<(TNorm, Span)> = None;
         let mut or: Option<(SNorm, Span)> = None;
         let mut last_is_and = true;
-        // labels are mostly numbers: the key borrows them unless they need lowercasing
+        // labels are mostly numbers: those written without leading zeros are keyed by
+        // value (one multiply per digit to hash), the others by their lowercase text
+        let mut numbered: FxMap<u64, Span> = FxMap::default();
+        numbered.reserve(rb.items.len());
         let mut labels: FxMap<std::borrow::Cow<'_, str>, Span> = FxMap::default();
         spans.rules.push(Vec::with_capacity(rb.items.len()));
         let mut concludes = vec![false; outputs.len()];
@@ -718,7 +741,11 @@ fn lower_block(
                 RuleBlockItem::Enabled(e, _) => block.enabled = *e,
                 RuleBlockItem::Rule(r) => {
                     if let Some(l) = &r.label {
-                        if let Some(prev) = labels.insert(lower_key(l.name), l.span) {
+                        let prev = match canonical_number(l.name) {
+                            Some(n) => numbered.insert(n, l.span),
+                            None => labels.insert(lower_key(l.name), l.span),
+                        };
+                        if let Some(prev) = prev {
                             cx.err(
                                 Diagnostic::error(
                                     l.span,

@@ -7,7 +7,9 @@
 //!   others were generated with `BLESS=1` and checked by hand at the points noted in the files.
 //!   Every valid file must also survive the writer: `parse(write(e)) == e` and
 //!   `write(parse(write(e))) == write(e)`.
-//! * `invalid/*.fcl` must fail; the rendered diagnostics must equal the `.stderr` file.
+//! * `invalid/*.fcl` must fail; the rendered diagnostics must equal the `.stderr` file. A
+//!   first line `// limits: FIELD = N` lowers one of the parser's [`Limits`] for that file,
+//!   and the error must then be that limit's `Error::LimitExceeded`.
 //! * `lint/*.fcl` must load; the rendered warnings must equal the `.stderr` file.
 //!
 //! File-name prefixes select the dialect: `strict_`, `jfl_`; others are read tolerantly.
@@ -17,7 +19,7 @@
 use std::path::{Path, PathBuf};
 
 use fcl_parser::diagnostic::{render, Style};
-use fcl_parser::{Dialect, Options};
+use fcl_parser::{Dialect, Limits, Options};
 
 fn dir(kind: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -84,19 +86,61 @@ fn invalid_fixtures_render_expected_diagnostics() {
     assert!(files.len() >= 20, "only {} invalid fixtures", files.len());
     for f in &files {
         let bytes = std::fs::read(f).expect("read");
+        let (limits, lowered) = limits_of(&String::from_utf8_lossy(&bytes));
         let opts = Options {
             dialect: dialect_of(f),
             lints: true,
+            limits,
         };
         match fcl_parser::load_bytes(&bytes, &opts) {
             Ok(_) => failures.push(format!("{}: loaded, but should fail", f.display())),
             Err(e) => {
+                if let Some(field) = &lowered {
+                    match &e {
+                        fcl_parser::Error::LimitExceeded { limit, .. }
+                            if limit.field() == field => {}
+                        other => failures.push(format!(
+                            "{}: expected the `{field}` limit, got {other:?}",
+                            f.display()
+                        )),
+                    }
+                }
                 let text = e.render(&bytes, &name(f), Style::plain());
                 compare_text(&f.with_extension("stderr"), &text, &mut failures);
             }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The limits a fixture asks for with a `// limits: FIELD = N` first line (the default
+/// limits otherwise), and the field it lowers.
+fn limits_of(text: &str) -> (Limits, Option<String>) {
+    let mut l = Limits::default();
+    let Some(rest) = text
+        .lines()
+        .next()
+        .and_then(|t| t.strip_prefix("// limits:"))
+    else {
+        return (l, None);
+    };
+    let (field, value) = rest.split_once('=').expect("`// limits: FIELD = N`");
+    let (field, value) = (field.trim(), value.trim().parse().expect("a number"));
+    let slot = match field {
+        "identifier_length" => &mut l.identifier_length,
+        "inputs" => &mut l.inputs,
+        "outputs" => &mut l.outputs,
+        "terms" => &mut l.terms,
+        "points" => &mut l.points,
+        "rules" => &mut l.rules,
+        "rule_blocks" => &mut l.rule_blocks,
+        "subconditions" => &mut l.subconditions,
+        "subconclusions" => &mut l.subconclusions,
+        "nesting_depth" => &mut l.nesting_depth,
+        other => panic!("unknown limit `{other}`"),
+    };
+    *slot = value;
+    (l, Some(field.to_string()))
 }
 
 #[test]
@@ -107,6 +151,7 @@ fn lint_fixtures_render_expected_warnings() {
         let opts = Options {
             dialect: dialect_of(&f),
             lints: true,
+            ..Options::default()
         };
         match fcl_parser::load_bytes(&bytes, &opts) {
             Err(e) => failures.push(format!(
@@ -222,6 +267,7 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
         let opts = Options {
             dialect: dialect_of(f),
             lints: false,
+            ..Options::default()
         };
         let doc = match fcl_parser::load_bytes(&bytes, &opts) {
             Ok(d) => d,
@@ -238,6 +284,7 @@ fn valid_fixtures_load_evaluate_and_round_trip() {
                 &Options {
                     dialect: Dialect::Tolerant,
                     lints: false,
+                    ..Options::default()
                 },
             ) {
                 Ok(d2) => {

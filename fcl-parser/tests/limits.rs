@@ -16,6 +16,7 @@ fn opts() -> Options {
     Options {
         dialect: Dialect::Tolerant,
         lints: false,
+        ..Options::default()
     }
 }
 
@@ -95,6 +96,7 @@ fn jfuzzylogic_dialect_groups_and_or_left_to_right() {
             &Options {
                 dialect: d,
                 lints: false,
+                ..Options::default()
             },
         )
         .expect("loads");
@@ -140,4 +142,37 @@ fn a_one_megabyte_rule_block_loads() {
     src.push_str(TAIL);
     let doc = load_str(&src, &opts()).expect("loads");
     assert_eq!(doc.blocks[0].def().rule_blocks[0].rules.len(), n);
+}
+
+#[test]
+fn the_nesting_limit_is_capped_at_the_parsers_maximum() {
+    let deep = |n: usize| {
+        format!(
+            "{HEAD}RULE 1 : IF {}x IS a{} THEN y IS hi;\n{TAIL}",
+            "(".repeat(n),
+            ")".repeat(n)
+        )
+    };
+    let with_depth = |d: usize| Options {
+        limits: fcl_parser::Limits {
+            nesting_depth: d,
+            ..fcl_parser::Limits::default()
+        },
+        ..opts()
+    };
+    // asking for more than the maximum does not let deeper files through (the parser's
+    // stack is what the maximum protects)
+    match load_str(&deep(10_000), &with_depth(usize::MAX)) {
+        Err(fcl_parser::Error::LimitExceeded { limit, max, .. }) => {
+            assert_eq!(limit, fcl_parser::Limit::NestingDepth);
+            assert_eq!(max, fcl_parser::Limits::MAX_NESTING_DEPTH);
+        }
+        other => panic!("{other:?}"),
+    }
+    // a lower limit is enforced at exactly its value
+    assert!(load_str(&deep(9), &with_depth(10)).is_ok());
+    assert!(matches!(
+        load_str(&deep(11), &with_depth(10)),
+        Err(fcl_parser::Error::LimitExceeded { max: 10, .. })
+    ));
 }

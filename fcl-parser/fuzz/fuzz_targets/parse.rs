@@ -13,6 +13,7 @@ fuzz_target!(|data: &[u8]| {
         let opts = fcl_parser::Options {
             dialect,
             lints: true,
+            ..fcl_parser::Options::default()
         };
         match fcl_parser::load_bytes(data, &opts) {
             Ok(doc) => {

@@ -206,7 +206,11 @@ fn err_style() -> Style {
 fn load(path: &Path, dialect: Dialect, lints: bool, warnings: bool) -> Res<Document> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let shown = path.display().to_string();
-    let opts = Options { dialect, lints };
+    let opts = Options {
+        dialect,
+        lints,
+        ..Options::default()
+    };
     match fcl_parser::load_bytes(&bytes, &opts) {
         Ok(doc) => {
             if warnings && !doc.warnings.is_empty() {

@@ -20,6 +20,8 @@ pub struct Tokens<'t, 's> {
     pub src: &'s str,
     /// Which dialect is being parsed.
     pub dialect: Dialect,
+    /// Deepest nesting of parentheses and NOT accepted (at most [`crate::parse::MAX_DEPTH`]).
+    pub max_depth: usize,
 }
 
 impl<'t, 's> Tokens<'t, 's> {
@@ -126,6 +128,8 @@ pub struct PErr {
     pub message: Option<String>,
     /// Notes, innermost block first.
     pub notes: Vec<Note>,
+    /// The implementation limit this error reports, if it is one.
+    pub limit: Option<crate::limits::Limit>,
 }
 
 impl PErr {
@@ -137,6 +141,7 @@ impl PErr {
             found: Some(i.peek()),
             message: None,
             notes: Vec::new(),
+            limit: None,
         }
     }
 
@@ -148,6 +153,7 @@ impl PErr {
             found: None,
             message: Some(message.into()),
             notes: Vec::new(),
+            limit: None,
         }
     }
 
@@ -183,6 +189,7 @@ impl<'t, 's> ParseError<Tokens<'t, 's>> for PErr {
             found: Some(input.peek()),
             message: None,
             notes: Vec::new(),
+            limit: None,
         }
     }
 

@@ -84,7 +84,52 @@ pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
     if dialect != Dialect::Strict && !b"ADEFILMNORTVW".contains(&first.to_ascii_uppercase()) {
         return false;
     }
-    KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(word))
+    if word.len() > LONGEST {
+        return false;
+    }
+    // one case-folded copy, then a `match` on byte strings (a length dispatch and a few
+    // comparisons) instead of a case-insensitive comparison with every keyword
+    let mut buf = [0u8; LONGEST];
+    let up = &mut buf[..word.len()];
+    up.copy_from_slice(word.as_bytes());
+    up.make_ascii_uppercase();
+    let reserved = matches!(
+        &*up,
+        b"FUNCTION_BLOCK"
+            | b"END_FUNCTION_BLOCK"
+            | b"VAR_INPUT"
+            | b"VAR_OUTPUT"
+            | b"VAR"
+            | b"END_VAR"
+            | b"FUZZIFY"
+            | b"END_FUZZIFY"
+            | b"DEFUZZIFY"
+            | b"END_DEFUZZIFY"
+            | b"RULEBLOCK"
+            | b"END_RULEBLOCK"
+            | b"OPTIONS"
+            | b"END_OPTIONS"
+            | b"OPTION"
+            | b"END_OPTION"
+            | b"TERM"
+            | b"METHOD"
+            | b"DEFAULT"
+            | b"RANGE"
+            | b"ACT"
+            | b"ACCU"
+            | b"RULE"
+            | b"IF"
+            | b"THEN"
+            | b"IS"
+            | b"AND"
+            | b"OR"
+            | b"NOT"
+            | b"WITH"
+            | b"NC"
+            | b"LOCK"
+            | b"ENABLED"
+    );
+    reserved
         || (dialect == Dialect::Strict
             && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
 }
@@ -98,13 +143,32 @@ pub fn parse_tokens<'s>(
     src: &'s str,
     dialect: Dialect,
 ) -> Result<File<'s>, Diagnostic> {
-    let i = Tokens { toks, src, dialect };
+    parse_tokens_limited(toks, src, dialect, MAX_DEPTH).map_err(|(d, _)| d)
+}
+
+/// As [`parse_tokens`] with a nesting limit (at most [`MAX_DEPTH`]); an error says whether
+/// it is that limit's.
+pub(crate) fn parse_tokens_limited<'s>(
+    toks: &[Token],
+    src: &'s str,
+    dialect: Dialect,
+    max_depth: usize,
+) -> Result<File<'s>, (Diagnostic, Option<crate::limits::Limit>)> {
+    let i = Tokens {
+        toks,
+        src,
+        dialect,
+        max_depth: max_depth.min(MAX_DEPTH),
+    };
     match file(i) {
         Ok((_, f)) => Ok(f),
-        Err(Err::Error(e) | Err::Failure(e)) => Err(to_diagnostic(e, src)),
-        Err(Err::Incomplete(_)) => Err(Diagnostic::error(
-            Span::new(src.len(), src.len()),
-            "unexpected end of file",
+        Err(Err::Error(e) | Err::Failure(e)) => {
+            let limit = e.limit;
+            Err((to_diagnostic(e, src), limit))
+        }
+        Err(Err::Incomplete(_)) => Err((
+            Diagnostic::error(Span::new(src.len(), src.len()), "unexpected end of file"),
+            None,
         )),
     }
 }
@@ -1095,23 +1159,28 @@ fn subconclusion<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, Subconclusion<'s>> {
     ))
 }
 
-fn depth_error(span: Span) -> Err<PErr> {
-    Err::Failure(PErr::custom(
+fn depth_error(span: Span, max: usize) -> Err<PErr> {
+    let mut e = PErr::custom(
         span,
-        format!("condition nested deeper than {MAX_DEPTH} levels (parentheses and NOT)"),
-    ))
+        format!("condition nested deeper than {max} levels (parentheses and NOT)"),
+    );
+    e.limit = Some(crate::limits::Limit::NestingDepth);
+    Err::Failure(e)
 }
 
 /// A condition; AND binds tighter than OR, except in the jFuzzyLogic dialect, where both
 /// have equal priority and group left to right (as jFuzzyLogic's grammar does).
 fn cond<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
-    if depth > MAX_DEPTH {
-        return Err(depth_error(i.peek().span));
+    if depth > i.max_depth {
+        return Err(depth_error(i.peek().span, i.max_depth));
     }
     if i.dialect == Dialect::JFuzzyLogic {
         return cond_left_to_right(i, depth);
     }
     let (mut i, first) = and_expr(i, depth)?;
+    if !is_kw(&i, "OR") {
+        return Ok((i, first));
+    }
     let mut parts = vec![first];
     while is_kw(&i, "OR") {
         let (r, c) = and_expr(i.advance(), depth)?;
@@ -1134,7 +1203,11 @@ fn join<'s>(mut parts: Vec<Cond<'s>>, f: fn(Vec<Cond<'s>>) -> CondKind<'s>) -> C
 
 fn and_expr<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
     let (mut i, first) = not_expr(i, depth)?;
-    let mut parts = vec![first];
+    if !is_kw(&i, "AND") {
+        return Ok((i, first));
+    }
+    let mut parts = Vec::with_capacity(4);
+    parts.push(first);
     while is_kw(&i, "AND") {
         let (r, c) = not_expr(i.advance(), depth)?;
         parts.push(c);
@@ -1171,8 +1244,8 @@ fn cond_left_to_right<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond
             }
             (k, and) => {
                 nest += 1;
-                if depth + nest > MAX_DEPTH {
-                    return Err(depth_error(span));
+                if depth + nest > i.max_depth {
+                    return Err(depth_error(span, i.max_depth));
                 }
                 let prev = Cond {
                     kind: k,
@@ -1193,8 +1266,8 @@ fn cond_left_to_right<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond
 }
 
 fn not_expr<'t, 's>(i: Tokens<'t, 's>, depth: usize) -> R<'t, 's, Cond<'s>> {
-    if depth > MAX_DEPTH {
-        return Err(depth_error(i.peek().span));
+    if depth > i.max_depth {
+        return Err(depth_error(i.peek().span, i.max_depth));
     }
     if is_kw(&i, "NOT") {
         let start = i.peek().span;
