@@ -57,6 +57,7 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod error;
+pub mod format;
 pub mod lex;
 pub mod limits;
 pub mod lint;
