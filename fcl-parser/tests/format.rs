@@ -39,6 +39,7 @@ fn opts_for(p: &Path) -> Options {
     Options {
         dialect,
         lints: false,
+        ..Options::default()
     }
 }
 

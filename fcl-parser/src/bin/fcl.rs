@@ -469,6 +469,7 @@ fn fmt(path: &Path, dialect: Dialect, write: bool, check: bool, drop_comments: b
     let opts = Options {
         dialect,
         lints: false,
+        ..Options::default()
     };
     let result = match std::str::from_utf8(&bytes) {
         Ok(src) if drop_comments => fcl_parser::load_str(src, &opts)
