@@ -95,7 +95,8 @@ fn lex_inner(
         }
     };
     let b = src.as_bytes();
-    let mut toks = Vec::with_capacity(b.len() / 4 + 1);
+    // rule bases run at about one token per 3 bytes: growing the vector would copy it
+    let mut toks = Vec::with_capacity(b.len() / 3 + 16);
     let mut errs = Vec::new();
     let hash_comments = dialect != Dialect::Strict;
     let mut i = 0;
@@ -322,6 +323,14 @@ fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
         integer = false;
     }
     let raw = &b[start..*i];
+    if integer && raw.len() <= 15 && raw.iter().all(u8::is_ascii_digit) {
+        // exact: below 10^15 < 2^53 (rule numbers are most of a large file's numbers)
+        let n = raw.iter().fold(0u64, |n, &c| n * 10 + u64::from(c - b'0'));
+        return Ok(TokenKind::Number {
+            value: n as f64,
+            integer,
+        });
+    }
     let parsed = if raw.contains(&b'_') {
         let text: String = raw
             .iter()

@@ -84,51 +84,27 @@ pub fn is_keyword(word: &str, dialect: Dialect) -> bool {
     if dialect != Dialect::Strict && !b"ADEFILMNORTVW".contains(&first.to_ascii_uppercase()) {
         return false;
     }
-    if word.len() > LONGEST {
-        return false;
-    }
-    // one case-folded copy, then a `match` on byte strings (a length dispatch and a few
-    // comparisons) instead of a case-insensitive comparison with every keyword
-    let mut buf = [0u8; LONGEST];
-    let up = &mut buf[..word.len()];
-    up.copy_from_slice(word.as_bytes());
-    up.make_ascii_uppercase();
-    let reserved = matches!(
-        &*up,
-        b"FUNCTION_BLOCK"
-            | b"END_FUNCTION_BLOCK"
-            | b"VAR_INPUT"
-            | b"VAR_OUTPUT"
-            | b"VAR"
-            | b"END_VAR"
-            | b"FUZZIFY"
-            | b"END_FUZZIFY"
-            | b"DEFUZZIFY"
-            | b"END_DEFUZZIFY"
-            | b"RULEBLOCK"
-            | b"END_RULEBLOCK"
-            | b"OPTIONS"
-            | b"END_OPTIONS"
-            | b"OPTION"
-            | b"END_OPTION"
-            | b"TERM"
-            | b"METHOD"
-            | b"DEFAULT"
-            | b"RANGE"
-            | b"ACT"
-            | b"ACCU"
-            | b"RULE"
-            | b"IF"
-            | b"THEN"
-            | b"IS"
-            | b"AND"
-            | b"OR"
-            | b"NOT"
-            | b"WITH"
-            | b"NC"
-            | b"LOCK"
-            | b"ENABLED"
-    );
+    // the keywords of each length: one length dispatch and a few case-insensitive
+    // comparisons, no copy of the word
+    let candidates: &[&str] = match word.len() {
+        2 => &["IF", "IS", "OR", "NC"],
+        3 => &["VAR", "ACT", "AND", "NOT"],
+        4 => &["TERM", "ACCU", "RULE", "THEN", "WITH", "LOCK"],
+        5 => &["RANGE"],
+        6 => &["METHOD", "OPTION"],
+        7 => &["END_VAR", "FUZZIFY", "DEFAULT", "OPTIONS", "ENABLED"],
+        9 => &["VAR_INPUT", "DEFUZZIFY", "RULEBLOCK"],
+        10 => &["VAR_OUTPUT", "END_OPTION"],
+        11 => &["END_FUZZIFY", "END_OPTIONS"],
+        13 => &["END_DEFUZZIFY", "END_RULEBLOCK"],
+        14 => &["FUNCTION_BLOCK"],
+        18 => &["END_FUNCTION_BLOCK"],
+        _ => &[],
+    };
+    let up = first.to_ascii_uppercase();
+    let reserved = candidates
+        .iter()
+        .any(|k| k.as_bytes()[0] == up && k.eq_ignore_ascii_case(word));
     reserved
         || (dialect == Dialect::Strict
             && ALGORITHM_NAMES.iter().any(|k| k.eq_ignore_ascii_case(word)))
