@@ -210,7 +210,11 @@ fn err_style() -> Style {
 fn load(path: &Path, dialect: Dialect, lints: bool, warnings: bool) -> Res<Document> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let shown = path.display().to_string();
-    let opts = Options { dialect, lints };
+    let opts = Options {
+        dialect,
+        lints,
+        ..Options::default()
+    };
     match fcl_parser::load_bytes(&bytes, &opts) {
         Ok(doc) => {
             if warnings && !doc.warnings.is_empty() {
@@ -465,6 +469,7 @@ fn fmt(path: &Path, dialect: Dialect, write: bool, check: bool, drop_comments: b
     let opts = Options {
         dialect,
         lints: false,
+        ..Options::default()
     };
     let result = match std::str::from_utf8(&bytes) {
         Ok(src) if drop_comments => fcl_parser::load_str(src, &opts)
