@@ -31,15 +31,24 @@
 //! (eq. 7); and q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ) by one back substitution (eq. 5). With
 //! b = Ċq̇ this is eqs. (7) and (5) exactly; Baumgarte uses b = Ċq̇ + 2α·Cq̇ + β²·c.
 //!
-//! The factorisation and the substitutions are written out for the fixed 6×6 size on plain
-//! arrays: faer's general in-place path (`cholesky_in_place` + `solve_in_place`) costs
-//! ≈ 3 800 instructions on a 6×6 matrix with 3 right-hand sides (callgrind, mostly dispatch
-//! and blocking set-up), the written-out one about a tenth of that, and the closed loop
-//! evaluates it four times per RK4 step. The tests check the result against faer's
+//! The factorisation and the triangular solves are faer's in-place kernels
+//! (`cholesky_in_place`, `solve_lower/upper_triangular_in_place`, `Par::Seq`) on matrices and
+//! a `MemBuffer` allocated once in [`Data::new`], so an evaluation allocates nothing. For a
+//! fixed 6×6 system faer's general kernels are not the cheapest possible (a written-out
+//! fixed-size Cholesky needs about a tenth of their ≈ 3 800 instructions), but in the closed
+//! loop the solve is ≈ 7 % of a step, the fuzzy controllers most of it, and a maintained
+//! library kernel beats a hand-written one here. The tests check the result against faer's
 //! full-pivot LU of the KKT system and faer's eigenvalues of M.
 #![allow(non_snake_case)]
 // Index loops mirror the formulas; negated comparisons are deliberate: they also reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Mat, Par};
 
 use crate::error::{Error, Result};
 use crate::kinematics::{self, link_rates, LinkAngles, Point};
@@ -66,7 +75,6 @@ pub enum Stabilisation {
 ///
 /// Create once per model with [`Data::new`]; [`constrained_dynamics`] overwrites every
 /// output field and allocates nothing.
-#[derive(Debug, Clone)]
 pub struct Data {
     /// Mass matrix M(q), 6×6 row-major, kg·m² (symmetric positive definite when I_f > 0).
     pub M: [[f64; NQ]; NQ],
@@ -86,17 +94,59 @@ pub struct Data {
     pub qdd: [f64; NQ],
     /// Reciprocal condition number λ_min/λ_max of C·M⁻¹·Cᵀ at the last evaluation.
     pub rcond: f64,
-    /// Cholesky factor L of M, row-major lower triangle (valid after a successful
-    /// evaluation); the diagonal holds 1/L_ii, so the substitutions multiply.
-    L: [[f64; NQ]; NQ],
+    /// Cholesky factor L of M (lower triangle valid after a successful evaluation).
+    L: Mat<f64>,
+    /// [Cᵀ | f] before the forward substitution, [W | z] = L⁻¹[Cᵀ | f] after, 6×3.
+    rhs: Mat<f64>,
+    /// faer scratch memory, sized once for the Cholesky.
+    buf: MemBuffer,
     /// Sines and cosines of the link angles at the last evaluation's q, for the
     /// diagnostics computed at the same posture.
     pub(crate) ang: LinkAngles,
 }
 
+impl std::fmt::Debug for Data {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Data")
+            .field("M", &self.M)
+            .field("N", &self.N)
+            .field("P", &self.P)
+            .field("c", &self.c)
+            .field("C", &self.C)
+            .field("cdot_qd", &self.cdot_qd)
+            .field("lambda", &self.lambda)
+            .field("qdd", &self.qdd)
+            .field("rcond", &self.rcond)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Clone for Data {
+    /// A copy of the outputs with its own scratch memory.
+    fn clone(&self) -> Self {
+        let req = llt::factor::cholesky_in_place_scratch::<f64>(NQ, Par::Seq, Default::default());
+        Self {
+            M: self.M,
+            N: self.N,
+            P: self.P,
+            c: self.c,
+            C: self.C,
+            cdot_qd: self.cdot_qd,
+            lambda: self.lambda,
+            qdd: self.qdd,
+            rcond: self.rcond,
+            L: self.L.clone(),
+            rhs: self.rhs.clone(),
+            buf: MemBuffer::new(req),
+            ang: self.ang,
+        }
+    }
+}
+
 impl Data {
-    /// Allocates the workspace for `model` (plain arrays: nothing on the heap).
+    /// Allocates the workspace for `model` (the only allocation of the dynamics).
     pub fn new(_model: &Model) -> Self {
+        let req = llt::factor::cholesky_in_place_scratch::<f64>(NQ, Par::Seq, Default::default());
         Self {
             M: [[0.0; NQ]; NQ],
             N: [0.0; NQ],
@@ -107,7 +157,9 @@ impl Data {
             lambda: [0.0; NC],
             qdd: [0.0; NQ],
             rcond: 0.0,
-            L: [[0.0; NQ]; NQ],
+            L: Mat::zeros(NQ, NQ),
+            rhs: Mat::zeros(NQ, NC + 1),
+            buf: MemBuffer::new(req),
             ang: LinkAngles::new(&[0.0; NQ]),
         }
     }
@@ -248,34 +300,23 @@ pub fn constrained_dynamics(
     check_finite("tau", tau)?;
     compute_terms(model, data, q, qd);
     factor_mass_matrix(model, data)?;
-    let L = &data.L;
     let C = &data.C;
-
+    for i in 0..NQ {
+        data.rhs[(i, 0)] = C[0][i];
+        data.rhs[(i, 1)] = C[1][i];
+        data.rhs[(i, 2)] = tau[i] - data.N[i] - data.P[i];
+    }
     // Forward substitution only: [W | z] = L⁻¹[Cᵀ | f], so C·M⁻¹·Cᵀ = WᵀW (symmetric by
     // construction) and C·M⁻¹·f = Wᵀz.
-    let mut w0 = [0.0; NQ];
-    let mut w1 = [0.0; NQ];
-    let mut z = [0.0; NQ];
-    for i in 0..NQ {
-        let mut a0 = C[0][i];
-        let mut a1 = C[1][i];
-        let mut az = tau[i] - data.N[i] - data.P[i];
-        for k in 0..i {
-            a0 -= L[i][k] * w0[k];
-            a1 -= L[i][k] * w1[k];
-            az -= L[i][k] * z[k];
-        }
-        w0[i] = a0 * L[i][i];
-        w1[i] = a1 * L[i][i];
-        z[i] = az * L[i][i];
-    }
+    solve_lower_triangular_in_place(data.L.as_ref(), data.rhs.as_mut(), Par::Seq);
     let (mut a, mut bb, mut d, mut r0, mut r1) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for i in 0..NQ {
-        a += w0[i] * w0[i];
-        bb += w0[i] * w1[i];
-        d += w1[i] * w1[i];
-        r0 += w0[i] * z[i];
-        r1 += w1[i] * z[i];
+        let (w0, w1, z) = (data.rhs[(i, 0)], data.rhs[(i, 1)], data.rhs[(i, 2)]);
+        a += w0 * w0;
+        bb += w0 * w1;
+        d += w1 * w1;
+        r0 += w0 * z;
+        r1 += w1 * z;
     }
     if stab == Stabilisation::Baumgarte {
         let (alpha, beta) = (model.params.baumgarte_alpha, model.params.baumgarte_beta);
@@ -308,15 +349,18 @@ pub fn constrained_dynamics(
     let lam = [(d * r0 - bb * r1) / det, (a * r1 - bb * r0) / det];
     data.lambda = lam;
     // q̈ = M⁻¹(f − Cᵀλ) = L⁻ᵀ(z − W·λ): one back substitution.
-    let mut x = [0.0; NQ];
-    for i in (0..NQ).rev() {
-        let mut v = z[i] - w0[i] * lam[0] - w1[i] * lam[1];
-        for k in i + 1..NQ {
-            v -= L[k][i] * x[k];
-        }
-        x[i] = v * L[i][i];
+    for i in 0..NQ {
+        let v = data.rhs[(i, 2)] - data.rhs[(i, 0)] * lam[0] - data.rhs[(i, 1)] * lam[1];
+        data.rhs[(i, 2)] = v;
     }
-    data.qdd = x;
+    solve_upper_triangular_in_place(
+        data.L.as_ref().transpose(),
+        data.rhs.as_mut().subcols_mut(NC, 1),
+        Par::Seq,
+    );
+    for i in 0..NQ {
+        data.qdd[i] = data.rhs[(i, 2)];
+    }
     // Finite but huge inputs (e.g. |q̇| ~ 1e160) can still overflow; never hand out NaN.
     if !(all_finite(&data.qdd) && all_finite(&data.lambda)) {
         return Err(Error::NonFinite {
@@ -327,44 +371,50 @@ pub fn constrained_dynamics(
     Ok(())
 }
 
-/// Factors M = L·Lᵀ into `data.L` (1/L_ii on the diagonal), with the singularity checks:
-/// every pivot (the Schur complement of its joint) must exceed
+/// Factors M = L·Lᵀ into `data.L` with faer's in-place Cholesky, with the singularity
+/// checks: every pivot L_ii² (the Schur complement of its joint) must exceed
 /// [`MASS_PIVOT_RTOL`]·max_i M_ii.
 fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
-    let M = &data.M;
-    let L = &mut data.L;
     // M is finite here (finite q, bounded sines and cosines): plain comparisons suffice.
     let mut diag_max = 0.0f64;
     for i in 0..NQ {
-        if M[i][i] > diag_max {
-            diag_max = M[i][i];
+        if data.M[i][i] > diag_max {
+            diag_max = data.M[i][i];
+        }
+        for j in 0..=i {
+            data.L[(i, j)] = data.M[i][j];
         }
     }
-    for j in 0..NQ {
-        let mut piv = M[j][j];
-        for k in 0..j {
-            piv -= L[j][k] * L[j][k];
+    let cause = |joint: usize| {
+        if joint == NQ && model.params.foot_inertia == 0.0 {
+            " (joint 6 moves no mass without a free-foot inertia: set robot.foot_inertia > 0)"
+        } else {
+            ""
         }
+    };
+    let stack = MemStack::new(&mut data.buf);
+    let res = llt::factor::cholesky_in_place(
+        data.L.as_mut(),
+        Default::default(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    );
+    if let Err(llt::factor::LltError::NonPositivePivot { index }) = res {
+        return Err(Error::MassMatrixSingular {
+            joint: index + 1,
+            pivot: 0.0,
+            cause: cause(index + 1),
+        });
+    }
+    for i in 0..NQ {
+        let piv = data.L[(i, i)] * data.L[(i, i)];
         if !(piv > MASS_PIVOT_RTOL * diag_max) {
-            let cause = if j + 1 == NQ && model.params.foot_inertia == 0.0 {
-                " (joint 6 moves no mass without a free-foot inertia: set robot.foot_inertia > 0)"
-            } else {
-                ""
-            };
             return Err(Error::MassMatrixSingular {
-                joint: j + 1,
-                pivot: if piv.is_finite() { piv.max(0.0) } else { 0.0 },
-                cause,
+                joint: i + 1,
+                pivot: if piv.is_finite() { piv } else { 0.0 },
+                cause: cause(i + 1),
             });
-        }
-        let inv = 1.0 / piv.sqrt();
-        L[j][j] = inv;
-        for i in j + 1..NQ {
-            let mut v = M[i][j];
-            for k in 0..j {
-                v -= L[i][k] * L[j][k];
-            }
-            L[i][j] = v * inv;
         }
     }
     Ok(())
