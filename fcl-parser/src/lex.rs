@@ -15,10 +15,10 @@ use crate::Dialect;
 pub enum TokenKind {
     /// An identifier or keyword (keywords are recognised by the parser, case-insensitively).
     Ident,
-    /// An unsigned numeric literal; `integer` is true when it had no point or exponent.
+    /// An unsigned numeric literal, valid and finite; `integer` is true when it had no point
+    /// or exponent. Its value is [`number_value`] of its text: keeping the value out of the
+    /// token halves the token array of a large file (12 bytes a token instead of 24).
     Number {
-        /// The value.
-        value: f64,
         /// Whether the literal was written as an integer.
         integer: bool,
     },
@@ -323,13 +323,27 @@ fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
         integer = false;
     }
     let raw = &b[start..*i];
-    if integer && raw.len() <= 15 && raw.iter().all(u8::is_ascii_digit) {
+    // the literal is ASCII digits, `_`, `.`, `e` and signs only
+    if value_of(raw).is_finite() {
+        Ok(TokenKind::Number { integer })
+    } else {
+        Err(Diagnostic::error(
+            Span::new(start, *i),
+            "numeric literal out of range",
+        ))
+    }
+}
+
+/// The value of a numeric literal the lexer accepted (the text of a
+/// [`TokenKind::Number`] token).
+pub fn number_value(text: &str) -> f64 {
+    value_of(text.as_bytes())
+}
+
+fn value_of(raw: &[u8]) -> f64 {
+    if raw.len() <= 15 && raw.iter().all(u8::is_ascii_digit) {
         // exact: below 10^15 < 2^53 (rule numbers are most of a large file's numbers)
-        let n = raw.iter().fold(0u64, |n, &c| n * 10 + u64::from(c - b'0'));
-        return Ok(TokenKind::Number {
-            value: n as f64,
-            integer,
-        });
+        return raw.iter().fold(0u64, |n, &c| n * 10 + u64::from(c - b'0')) as f64;
     }
     let parsed = if raw.contains(&b'_') {
         let text: String = raw
@@ -339,16 +353,9 @@ fn number(b: &[u8], i: &mut usize) -> Result<TokenKind, Diagnostic> {
             .collect();
         text.parse::<f64>()
     } else {
-        // the literal is ASCII digits, `.`, `e` and signs only
         std::str::from_utf8(raw).unwrap_or("x").parse::<f64>()
     };
-    match parsed {
-        Ok(value) if value.is_finite() => Ok(TokenKind::Number { value, integer }),
-        _ => Err(Diagnostic::error(
-            Span::new(start, *i),
-            "numeric literal out of range",
-        )),
-    }
+    parsed.unwrap_or(f64::NAN)
 }
 
 #[cfg(test)]
@@ -372,15 +379,9 @@ mod tests {
             vec![
                 LParen,
                 Minus,
-                Number {
-                    value: 1.0,
-                    integer: true
-                },
+                Number { integer: true },
                 DotDot,
-                Number {
-                    value: 1.0,
-                    integer: true
-                },
+                Number { integer: true },
                 RParen,
                 Eof
             ]
@@ -389,15 +390,29 @@ mod tests {
 
     #[test]
     fn reals_exponents_and_separators() {
-        let k = kinds("1.5E1 2e-2 1_000 0.25");
-        let v: Vec<f64> = k
+        let src = "1.5E1 2e-2 1_000 0.25 123456789012345678 7";
+        let v: Vec<(f64, bool)> = lex(src, Dialect::Tolerant)
+            .expect("lexes")
             .iter()
-            .filter_map(|k| match k {
-                TokenKind::Number { value, .. } => Some(*value),
+            .filter_map(|t| match t.kind {
+                TokenKind::Number { integer } => {
+                    Some((number_value(&src[t.span.start()..t.span.end()]), integer))
+                }
                 _ => None,
             })
             .collect();
-        assert_eq!(v, vec![15.0, 0.02, 1000.0, 0.25]);
+        assert_eq!(
+            v,
+            vec![
+                (15.0, false),
+                (0.02, false),
+                (1000.0, true),
+                (0.25, false),
+                (123456789012345678.0, true),
+                (7.0, true)
+            ]
+        );
+        assert_eq!(std::mem::size_of::<Token>(), 12);
     }
 
     #[test]

@@ -279,7 +279,7 @@ fn number<'t, 's>(i: Tokens<'t, 's>) -> R<'t, 's, (f64, Span)> {
     };
     let t = j.peek();
     let v = match t.kind {
-        TokenKind::Number { value, .. } => value,
+        TokenKind::Number { .. } => crate::lex::number_value(j.text(t)),
         TokenKind::Ident => {
             let text = j.text(t).to_ascii_lowercase();
             let v = match text.as_str() {
