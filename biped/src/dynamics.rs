@@ -34,11 +34,11 @@
 //! The factorisation and the triangular solves are faer's in-place kernels
 //! (`cholesky_in_place`, `solve_lower/upper_triangular_in_place`, `Par::Seq`) on matrices and
 //! a `MemBuffer` allocated once in [`Data::new`], so an evaluation allocates nothing. For a
-//! fixed 6×6 system faer's general kernels are not the cheapest possible (a written-out
-//! fixed-size Cholesky needs about a tenth of their ≈ 3 800 instructions), but in the closed
-//! loop the solve is ≈ 7 % of a step, the fuzzy controllers most of it, and a maintained
-//! library kernel beats a hand-written one here. The tests check the result against faer's
-//! full-pivot LU of the KKT system and faer's eigenvalues of M.
+//! fixed 6×6 system faer's general kernels are not the cheapest possible: a written-out
+//! fixed-size Cholesky was measured (callgrind) at 2 319 instructions per evaluation against
+//! 5 020 with faer, 78.5k against 88.7k per closed-loop RK4 step, where the fuzzy controllers
+//! take most of the time. We keep the maintained library kernels. The tests check the
+//! result against faer's full-pivot LU of the KKT system and faer's eigenvalues of M.
 #![allow(non_snake_case)]
 // Index loops mirror the formulas; negated comparisons are deliberate: they also reject NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
