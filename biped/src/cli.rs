@@ -33,7 +33,7 @@ pub fn parse_duration(text: &str) -> std::result::Result<f64, String> {
 /// Arguments of `biped simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// Scenario file (TOML) with [robot], [initial], [integrator], [controller], [simulation].
+    /// Scenario file (TOML) with \[robot\], \[initial\], \[integrator\], \[controller\], \[simulation\].
     pub scenario: PathBuf,
     /// Output directory (created if missing).
     #[arg(long)]

@@ -5,7 +5,7 @@
 //!
 //! # Interfaces
 //! Any FCL file can replace either controller if it has:
-//! - LLC: exactly the inputs `position_error` [rad] and `velocity_error` [rad/s] (any
+//! - LLC: exactly the inputs `position_error` (rad) and `velocity_error` (rad/s) (any
 //!   order, any case) and exactly one output (the torque, N·m);
 //! - HLC: exactly one input, the normalised position of G over the support area
 //!   (0 at one end, 1 at the other), and exactly the outputs `K1`..`K6`.

@@ -595,7 +595,7 @@ pub struct MapPlot {
     pub xs: Vec<f64>,
     /// Grid values along y (ascending).
     pub ys: Vec<f64>,
-    /// z[iy][ix].
+    /// `z[iy][ix]`.
     pub z: Vec<Vec<f64>>,
 }
 

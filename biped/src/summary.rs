@@ -20,26 +20,26 @@ pub struct Shares {
 /// The initial projection of the scenario's posture onto the constraint c(q) = 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Projection {
-    /// Posture as given by the scenario [deg].
+    /// Posture as given by the scenario \[deg\].
     pub q0_deg: [f64; 6],
-    /// Posture after projection, the actual start [deg].
+    /// Posture after projection, the actual start \[deg\].
     pub q_start_deg: [f64; 6],
-    /// Euclidean norm of the correction [deg].
+    /// Euclidean norm of the correction \[deg\].
     pub correction_deg: f64,
 }
 
 /// Energy change against the work put in, over the whole run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct EnergyBalance {
-    /// Mechanical energy at t = 0 [J].
+    /// Mechanical energy at t = 0 \[J\].
     pub initial: f64,
-    /// Mechanical energy at the end [J].
+    /// Mechanical energy at the end \[J\].
     pub r#final: f64,
-    /// Actuator work ∫ τ·q̇ dt [J].
+    /// Actuator work ∫ τ·q̇ dt \[J\].
     pub actuator_work: f64,
-    /// Work of external disturbances [J].
+    /// Work of external disturbances \[J\].
     pub external_work: f64,
-    /// (final − initial) − (actuator + external work) [J]: what integration and Baumgarte
+    /// (final − initial) − (actuator + external work) \[J\]: what integration and Baumgarte
     /// stabilisation lost or gained; ideally 0.
     pub residual: f64,
     /// |residual| relative to the larger of |ΔE| and the total |work|.
@@ -49,13 +49,13 @@ pub struct EnergyBalance {
 /// Contact diagnostics (the paper assumes no foot lifts).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct Contact {
-    /// Smallest vertical ground force on the free foot [N]; < 0 means it would lift.
+    /// Smallest vertical ground force on the free foot \[N\]; < 0 means it would lift.
     pub min_free_normal_force: f64,
-    /// Smallest vertical ground force on the support foot [N].
+    /// Smallest vertical ground force on the support foot \[N\].
     pub min_support_normal_force: f64,
-    /// Smallest support-foot centre of pressure along y [m].
+    /// Smallest support-foot centre of pressure along y \[m\].
     pub cop_min: f64,
-    /// Largest support-foot centre of pressure along y [m].
+    /// Largest support-foot centre of pressure along y \[m\].
     pub cop_max: f64,
     /// Output samples where a foot's normal force was negative.
     pub lift_violations: usize,
@@ -68,35 +68,35 @@ pub struct Contact {
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
     /// Strategy shares at t = 0 (after the initial projection).
     pub shares_t0: Shares,
-    /// First time the hip share is ≤ 1e-9 [s].
+    /// First time the hip share is ≤ 1e-9 \[s\].
     pub t_hip_share_zero: Option<f64>,
-    /// First time the zero share is ≥ 0.999 [s].
+    /// First time the zero share is ≥ 0.999 \[s\].
     pub t_first_full_zero: Option<f64>,
-    /// First time every joint is within 5° of the desired posture [s].
+    /// First time every joint is within 5° of the desired posture \[s\].
     pub t_within_5deg: Option<f64>,
-    /// First time every joint is within 2° [s].
+    /// First time every joint is within 2° \[s\].
     pub t_within_2deg: Option<f64>,
-    /// First time every joint is within 1° [s].
+    /// First time every joint is within 1° \[s\].
     pub t_within_1deg: Option<f64>,
-    /// Time after which every joint stays within 5° until the end [s] (settling time).
+    /// Time after which every joint stays within 5° until the end \[s\] (settling time).
     pub t_settled_5deg: Option<f64>,
     /// Strategy shares at the end of the run.
     pub shares_final: Shares,
-    /// q_i − q_des,i at the end [deg].
+    /// q_i − q_des,i at the end \[deg\].
     pub final_error_deg: [f64; 6],
-    /// Largest |τ_i| over the run [N·m].
+    /// Largest |τ_i| over the run \[N·m\].
     pub peak_abs_torque: [f64; 6],
-    /// Joint torques at t = 0 [N·m].
+    /// Joint torques at t = 0 \[N·m\].
     pub tau_t0: [f64; 6],
     /// Which joints are at ±Tmax at t = 0 (|τ| ≥ 99 % of Tmax).
     pub saturated_at_t0: [bool; 6],
     /// How many joints reach ±Tmax (|τ| ≥ 99 % of Tmax) at some time of the run.
     pub joints_saturating: usize,
-    /// Largest |c(q)| over the output samples [m].
+    /// Largest |c(q)| over the output samples \[m\].
     pub max_constraint_norm: f64,
     /// Energy bookkeeping.
     pub energy_balance: EnergyBalance,
@@ -104,7 +104,7 @@ pub struct Summary {
     pub contact: Contact,
     /// The initial projection.
     pub projection: Projection,
-    /// Wall-clock time of the simulation [s].
+    /// Wall-clock time of the simulation \[s\].
     pub wall_time_s: f64,
     /// Integrator steps taken.
     pub steps: u64,
@@ -115,7 +115,7 @@ pub struct Summary {
 pub struct RunInfo {
     /// The initial projection.
     pub projection: Projection,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub wall_time_s: f64,
     /// Integrator steps.
     pub steps: u64,

@@ -9,23 +9,23 @@ use std::path::Path;
 /// Robot geometry needed to draw postures and normalise the centre of gravity.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Geometry {
-    /// Shank length a1 = a4 [m].
+    /// Shank length a1 = a4 \[m\].
     pub a1: f64,
-    /// Thigh length a2 = a3 [m].
+    /// Thigh length a2 = a3 \[m\].
     pub a2: f64,
-    /// Hip to trunk point G [m].
+    /// Hip to trunk point G \[m\].
     pub a_g: f64,
-    /// Ankle distance l (free ankle at y = l) [m].
+    /// Ankle distance l (free ankle at y = l) \[m\].
     pub l: f64,
-    /// Support area along y, `[lo, hi]` [m] (the hull of both feet).
+    /// Support area along y, `[lo, hi]` \[m\] (the hull of both feet).
     pub support: [f64; 2],
-    /// Support foot's own extent along y, `[lo, hi]` [m] (where its centre of pressure must stay).
+    /// Support foot's own extent along y, `[lo, hi]` \[m\] (where its centre of pressure must stay).
     pub support_foot: [f64; 2],
 }
 
 impl Geometry {
     /// Joint positions `[x, y]` (x up, y horizontal) in chain order: support ankle, support
-    /// knee, hip, free knee, free ankle, and the trunk point G last, for posture `q` [rad].
+    /// knee, hip, free knee, free ankle, and the trunk point G last, for posture `q` \[rad\].
     pub fn points(&self, q: &[f64; 6]) -> [[f64; 2]; 6] {
         let u = |th: f64| [th.cos(), th.sin()];
         let add = |p: [f64; 2], s: f64, d: [f64; 2]| [p[0] + s * d[0], p[1] + s * d[1]];
@@ -47,13 +47,13 @@ impl Geometry {
 /// torques in N·m, positions in m, forces in N, energies in J.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Joint angles q1..q6 [rad].
+    /// Joint angles q1..q6 \[rad\].
     pub q: [f64; 6],
-    /// Joint rates q̇1..q̇6 [rad/s].
+    /// Joint rates q̇1..q̇6 \[rad/s\].
     pub qd: [f64; 6],
-    /// Applied joint torques τ1..τ6 [N·m].
+    /// Applied joint torques τ1..τ6 \[N·m\].
     pub tau: [f64; 6],
     /// LLC input gains K1..K6 from the HLC (eq. 8).
     pub k: [f64; 6],
@@ -63,27 +63,27 @@ pub struct Sample {
     pub p_ankle: f64,
     /// Share of the hip strategy.
     pub p_hip: f64,
-    /// Horizontal position of the trunk point G [m].
+    /// Horizontal position of the trunk point G \[m\].
     pub g_y: f64,
-    /// Horizontal position of the whole-body centre of gravity [m].
+    /// Horizontal position of the whole-body centre of gravity \[m\].
     pub cog_y: f64,
-    /// Constraint multipliers λ (eq. 7) [N].
+    /// Constraint multipliers λ (eq. 7) \[N\].
     pub lambda: [f64; 2],
-    /// Constraint residual |c(q)| [m].
+    /// Constraint residual |c(q)| \[m\].
     pub c_norm: f64,
-    /// Total mechanical energy (kinetic + potential) [J].
+    /// Total mechanical energy (kinetic + potential) \[J\].
     pub energy: f64,
-    /// Actuator work done since t = 0, ∫ τ·q̇ dt [J].
+    /// Actuator work done since t = 0, ∫ τ·q̇ dt \[J\].
     pub actuator_work: f64,
-    /// Actuator energy since t = 0, ∫ Σ|τᵢ·q̇ᵢ| dt [J] (what the motors deliver or absorb).
+    /// Actuator energy since t = 0, ∫ Σ|τᵢ·q̇ᵢ| dt \[J\] (what the motors deliver or absorb).
     pub actuator_abs_work: f64,
-    /// Work of the external disturbances since t = 0 [J].
+    /// Work of the external disturbances since t = 0 \[J\].
     pub external_work: f64,
-    /// Vertical ground force on the free foot [N] (must stay ≥ 0).
+    /// Vertical ground force on the free foot \[N\] (must stay ≥ 0).
     pub free_normal_force: f64,
-    /// Vertical ground force on the support foot [N].
+    /// Vertical ground force on the support foot \[N\].
     pub support_normal_force: f64,
-    /// Support foot's centre of pressure along y [m].
+    /// Support foot's centre of pressure along y \[m\].
     pub cop_y: f64,
 }
 
@@ -94,9 +94,9 @@ pub struct Trajectory {
     pub name: String,
     /// Geometry for drawing and normalising.
     pub geometry: Geometry,
-    /// Desired posture (Table 4) [rad].
+    /// Desired posture (Table 4) \[rad\].
     pub q_des: [f64; 6],
-    /// Actuator limit Tmax in force for this run [N·m].
+    /// Actuator limit Tmax in force for this run \[N·m\].
     pub tmax: f64,
     /// Samples in time order.
     pub samples: Vec<Sample>,
@@ -126,7 +126,7 @@ impl Trajectory {
         s
     }
 
-    /// Duration covered by the samples [s] (0 when empty).
+    /// Duration covered by the samples \[s\] (0 when empty).
     pub fn duration(&self) -> f64 {
         match (self.samples.first(), self.samples.last()) {
             (Some(a), Some(b)) => b.t - a.t,

@@ -1,6 +1,6 @@
 //! The formatter: canonical FCL that keeps the source's comments.
 //!
-//! The canonical text is written from the engine definitions ([`crate::write`]), which know
+//! The canonical text is written from the engine definitions ([`crate::write()`]), which know
 //! nothing of comments, so each comment is attached to what the source says next to it and
 //! printed next to the same thing in the output:
 //!

@@ -3,7 +3,7 @@
 //! IEC spellings wherever the standard can say it (point lists, singletons, `IS NOT`,
 //! `WITH`, `DEFAULT := NC`), dialect spellings otherwise (fuzzylite class names for other
 //! shapes, `RANGE` in FUZZIFY, hedges, `LOCK`, `ENABLED`). Numbers are written with Rust's
-//! shortest round-tripping form, so [`crate::parse`] of the output gives back the same
+//! shortest round-tripping form, so [`crate::parse()`] of the output gives back the same
 //! definition exactly.
 
 use std::fmt::Write as _;
