@@ -141,20 +141,25 @@ fn items(src: &str, file: &File<'_>) -> Vec<Item> {
                     );
                 }
                 FbItem::Fuzzify(blk) => {
-                    let v = low(blk.var.name);
-                    let head = (blk.span.start(), blk.var.span.end());
-                    push(head, Some(Anchor::Open(f, Part::Fuzzify, v.clone())));
-                    var_items(f, &v, &blk.items, &mut push);
-                    push(closing(blk.span), Some(Anchor::Close(f, Part::Fuzzify, v)));
+                    var_block(
+                        src,
+                        f,
+                        Part::Fuzzify,
+                        &blk.var,
+                        &blk.items,
+                        blk.span,
+                        &mut push,
+                    );
                 }
                 FbItem::Defuzzify(blk) => {
-                    let v = low(blk.var.name);
-                    let head = (blk.span.start(), blk.var.span.end());
-                    push(head, Some(Anchor::Open(f, Part::Defuzzify, v.clone())));
-                    var_items(f, &v, &blk.items, &mut push);
-                    push(
-                        closing(blk.span),
-                        Some(Anchor::Close(f, Part::Defuzzify, v)),
+                    var_block(
+                        src,
+                        f,
+                        Part::Defuzzify,
+                        &blk.var,
+                        &blk.items,
+                        blk.span,
+                        &mut push,
                     );
                 }
                 FbItem::RuleBlock(rb) => {
@@ -187,18 +192,27 @@ fn items(src: &str, file: &File<'_>) -> Vec<Item> {
     out
 }
 
-fn var_items(
+/// The header, items and `END_...` of a FUZZIFY or DEFUZZIFY block.
+fn var_block(
+    src: &str,
     f: usize,
-    v: &str,
+    part: Part,
+    var: &crate::ast::Ident<'_>,
     items: &[VarItem<'_>],
+    span: Span,
     push: &mut impl FnMut((usize, usize), Option<Anchor>),
 ) {
+    let v = var.name.to_ascii_lowercase();
+    push(
+        (span.start(), var.span.end()),
+        Some(Anchor::Open(f, part, v.clone())),
+    );
     for vi in items {
-        let what = |w| Anchor::VarItem(f, v.to_string(), w);
+        let what = |w| Anchor::VarItem(f, v.clone(), w);
         let (span, anchor) = match vi {
             VarItem::Term(t) => (
                 t.span,
-                Anchor::Term(f, v.to_string(), t.name.name.to_ascii_lowercase()),
+                Anchor::Term(f, v.clone(), t.name.name.to_ascii_lowercase()),
             ),
             VarItem::Range(r) => (r.span, what("range")),
             VarItem::Method(_, s) => (*s, what("method")),
@@ -209,6 +223,11 @@ fn var_items(
         };
         push((span.start(), span.end()), Some(anchor));
     }
+    // the block's span ends with its `END_...` keyword
+    push(
+        (ident_start(src, span.end()), span.end()),
+        Some(Anchor::Close(f, part, v)),
+    );
 }
 
 /// Where each comment goes: before a line, after it, or at the end of the file (each list in

@@ -924,27 +924,7 @@ fn pair_cells(pairs: &[Pair], src: &[(f64, f64)]) -> (f64, f64) {
                     } else {
                         ((l1, r1, c1), (l0, r0, c0))
                     };
-                    if fmin(fl, fc) <= fmin(gl, gc) {
-                        capped(&mut acc, a, gl, b, gr, gc);
-                    } else if fmin(fr, fc) >= fmin(gr, gc) {
-                        capped(&mut acc, a, fl, b, fr, fc);
-                    } else {
-                        // They meet at the level min(crossing of the lines, caps).
-                        let (dl, dr) = (fl - gl, fr - gr);
-                        let t_lines = dl / (dl - dr);
-                        let y_lines = fl + (fr - fl) * t_lines;
-                        let t = if y_lines <= fmin(fc, gc) {
-                            t_lines
-                        } else if fc <= gc {
-                            (fc - gl) / (gr - gl)
-                        } else {
-                            (gc - fl) / (fr - fl)
-                        };
-                        let t = fmin(fmax(t, 0.0), 1.0);
-                        let xm = a + t * (b - a);
-                        capped(&mut acc, a, fl, xm, fl + (fr - fl) * t, fc);
-                        capped(&mut acc, xm, gl + (gr - gl) * t, b, gr, gc);
-                    }
+                    falling_rising(&mut acc, a, b, (fl, fr, fc), (gl, gr, gc));
                 } else {
                     two_same(&mut acc, a, b, [l0, l1], [r0, r1], [c0, c1]);
                 }
@@ -952,6 +932,40 @@ fn pair_cells(pairs: &[Pair], src: &[(f64, f64)]) -> (f64, f64) {
         }
     }
     acc
+}
+
+/// The envelope over `[a, b]` of a falling capped line `f` and a rising capped line `g`,
+/// each `(left, right, cap)`: `f` up to where they meet, then `g`.
+#[inline(always)]
+fn falling_rising(
+    acc: &mut (f64, f64),
+    a: f64,
+    b: f64,
+    (fl, fr, fc): (f64, f64, f64),
+    (gl, gr, gc): (f64, f64, f64),
+) {
+    if fmin(fl, fc) <= fmin(gl, gc) {
+        // The rising one is above everywhere.
+        capped(acc, a, gl, b, gr, gc);
+    } else if fmin(fr, fc) >= fmin(gr, gc) {
+        capped(acc, a, fl, b, fr, fc);
+    } else {
+        // They meet at the level min(crossing of the lines, caps); see where.
+        let (dl, dr) = (fl - gl, fr - gr);
+        let t_lines = dl / (dl - dr);
+        let y_lines = fl + (fr - fl) * t_lines;
+        let t = if y_lines <= fmin(fc, gc) {
+            t_lines
+        } else if fc <= gc {
+            (fc - gl) / (gr - gl)
+        } else {
+            (gc - fl) / (fr - fl)
+        };
+        let t = fmin(fmax(t, 0.0), 1.0);
+        let xm = a + t * (b - a);
+        capped(acc, a, fl, xm, fl + (fr - fl) * t, fc);
+        capped(acc, xm, gl + (gr - gl) * t, b, gr, gc);
+    }
 }
 
 /// The envelope of two capped lines that are not one falling and one rising: split
@@ -1016,12 +1030,7 @@ fn two_same(acc: &mut (f64, f64), a: f64, b: f64, l: [f64; 2], r: [f64; 2], cap:
 fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sink<'_>) {
     // Area and moment only: a piece of zero width or height adds exactly 0, so the
     // sink's checks are not needed.
-    let (mut area2, mut moment6) = (0.0, 0.0);
-    let mut push = |x0: f64, y0: f64, x1: f64, y1: f64| {
-        let w = x1 - x0;
-        area2 += w * (y0 + y1);
-        moment6 += w * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1));
-    };
+    let mut acc = (0.0, 0.0);
     let mut l = [0.0f64; SMALL];
     let mut r = [0.0f64; SMALL];
     let mut cap = [0.0f64; SMALL];
@@ -1039,49 +1048,16 @@ fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sin
             cap[n] = cp;
             n += 1;
         }
-        // `min(line, cap)` from `(x0, y0)` to `(x1, y1)`: one or two pieces.
-        let mut capped = |x0: f64, y0: f64, x1: f64, y1: f64, d: f64| {
-            if (y0 - d) * (y1 - d) < 0.0 {
-                let x = x0 + (d - y0) / (y1 - y0) * (x1 - x0);
-                push(x0, fmin(y0, d), x, d);
-                push(x, d, x1, fmin(y1, d));
-            } else {
-                push(x0, fmin(y0, d), x1, fmin(y1, d));
-            }
-        };
-        // Two sources, one falling and one rising (terms that form a partition): the
-        // envelope is the falling one up to where they meet, then the rising one.
+        // Two sources, one falling and one rising (terms that form a partition).
         let opposite = n == 2 && (l[0] - r[0]) * (l[1] - r[1]) < 0.0;
         match n {
             0 => {}
-            1 => capped(a, l[0], b, r[0], cap[0]),
+            1 => capped(&mut acc, a, l[0], b, r[0], cap[0]),
             2 if opposite => {
                 let (f, g) = if l[0] > r[0] { (0, 1) } else { (1, 0) };
-                let (fl, fr, fc) = (l[f], r[f], cap[f]);
-                let (gl, gr, gc) = (l[g], r[g], cap[g]);
-                if fmin(fl, fc) <= fmin(gl, gc) {
-                    // The rising one is above everywhere.
-                    capped(a, gl, b, gr, gc);
-                } else if fmin(fr, fc) >= fmin(gr, gc) {
-                    capped(a, fl, b, fr, fc);
-                } else {
-                    // They meet at the level min(crossing of the lines, caps); see where.
-                    let (dl, dr) = (fl - gl, fr - gr);
-                    let t_lines = dl / (dl - dr);
-                    let y_lines = fl + (fr - fl) * t_lines;
-                    let t = if y_lines <= fmin(fc, gc) {
-                        t_lines
-                    } else if fc <= gc {
-                        (fc - gl) / (gr - gl)
-                    } else {
-                        (gc - fl) / (fr - fl)
-                    };
-                    let t = fmin(fmax(t, 0.0), 1.0);
-                    let xm = a + t * (b - a);
-                    capped(a, fl, xm, fl + (fr - fl) * t, fc);
-                    capped(xm, gl + (gr - gl) * t, b, gr, gc);
-                }
+                falling_rising(&mut acc, a, b, (l[f], r[f], cap[f]), (l[g], r[g], cap[g]));
             }
+            2 => two_same(&mut acc, a, b, [l[0], l[1]], [r[0], r[1]], [cap[0], cap[1]]),
             _ => {
                 // Parameters in (0, 1) where a line crosses its cap, sorted, then 1.
                 let mut ts = [1.0f64; SMALL + 1];
@@ -1124,31 +1100,14 @@ fn small_cells(cells: &Cells, range: &[Cell], src: &[(f64, f64)], sink: &mut Sin
                         }
                     }
                     let (xa, xb) = (a + ta * w, if tb >= 1.0 { b } else { a + tb * w });
-                    if n == 2 {
-                        let (d0, d1) = (ga[0] - ga[1], gb[0] - gb[1]);
-                        if d0 >= 0.0 && d1 >= 0.0 {
-                            push(xa, ga[0], xb, gb[0]);
-                        } else if d0 <= 0.0 && d1 <= 0.0 {
-                            push(xa, ga[1], xb, gb[1]);
-                        } else {
-                            // The lines cross inside: the higher one at `xa` first.
-                            let t = d0 / (d0 - d1);
-                            let xm = xa + t * (xb - xa);
-                            let ym = ga[0] + (gb[0] - ga[0]) * t;
-                            let (f, g) = if d0 > 0.0 { (0, 1) } else { (1, 0) };
-                            push(xa, ga[f], xm, ym);
-                            push(xm, ym, xb, gb[g]);
-                        }
-                    } else {
-                        envelope(&ga[..n], &gb[..n], xa, xb, sink);
-                    }
+                    envelope(&ga[..n], &gb[..n], xa, xb, sink);
                     ta = tb;
                 }
             }
         }
     }
-    sink.area2 += area2;
-    sink.moment6 += moment6;
+    sink.area2 += acc.0;
+    sink.moment6 += acc.1;
 }
 
 /// The cells' pieces for the per-term degrees in `s.slot_min` and `s.slot_prod`.

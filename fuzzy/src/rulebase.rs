@@ -413,13 +413,7 @@ impl RuleBase {
                 negated,
             } => {
                 let Some(i) = index.input(var) else {
-                    let var = var.clone();
-                    return Err(Box::new(move |loc| Error::UnknownVariable {
-                        loc,
-                        part: RulePart::Antecedent,
-                        kind: "input",
-                        name: var,
-                    }));
+                    return Err(unknown_input(var));
                 };
                 let Some(t) = head.inputs[i].terms.iter().position(|t| &t.name == term) else {
                     let (var, term) = (var.clone(), term.clone());
@@ -434,13 +428,7 @@ impl RuleBase {
             }
             Expr::Var(var) => {
                 let Some(i) = index.input(var) else {
-                    let var = var.clone();
-                    return Err(Box::new(move |loc| Error::UnknownVariable {
-                        loc,
-                        part: RulePart::Antecedent,
-                        kind: "input",
-                        name: var,
-                    }));
+                    return Err(unknown_input(var));
                 };
                 self.var(i);
             }
@@ -599,4 +587,16 @@ fn resolve_weight(
             }
         },
     }
+}
+/// The deferred error for an antecedent naming no input (the rule's location is added by
+/// the caller).
+#[allow(clippy::type_complexity)]
+fn unknown_input(var: &str) -> Box<dyn FnOnce(Box<crate::RuleLoc>) -> Error> {
+    let name = var.to_string();
+    Box::new(move |loc| Error::UnknownVariable {
+        loc,
+        part: crate::error::RulePart::Antecedent,
+        kind: "input",
+        name,
+    })
 }
