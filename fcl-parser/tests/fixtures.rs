@@ -16,40 +16,13 @@
 //! `BLESS=1 cargo test -p fcl-parser --test fixtures` rewrites `.stderr` files (and creates
 //! missing grids).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fcl_parser::diagnostic::{render, Style};
 use fcl_parser::{Dialect, Limits, Options};
 
-fn dir(kind: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(kind)
-}
-
-fn fcl_files(kind: &str) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir(kind))
-        .expect("fixture dir")
-        .map(|e| e.expect("dir entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "fcl"))
-        .collect();
-    v.sort();
-    v
-}
-
-fn dialect_of(p: &Path) -> Dialect {
-    let n = p
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    if n.starts_with("strict_") {
-        Dialect::Strict
-    } else if n.starts_with("jfl_") {
-        Dialect::JFuzzyLogic
-    } else {
-        Dialect::Tolerant
-    }
-}
+mod common;
+use common::{dialect_of, fcl_files};
 
 fn bless() -> bool {
     std::env::var_os("BLESS").is_some()

@@ -9,35 +9,19 @@ use fcl_parser::format::format;
 use fcl_parser::{lex, Dialect, Options};
 use proptest::prelude::*;
 
+mod common;
+
+/// The fixtures of `kind`, without the formatter's expected outputs.
 fn fixtures(kind: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(kind);
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("fixture dir")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "fcl") && !p.to_string_lossy().ends_with(".out.fcl")
-        })
-        .collect();
-    v.sort();
-    v
+    common::fcl_files(kind)
+        .into_iter()
+        .filter(|p| !p.to_string_lossy().ends_with(".out.fcl"))
+        .collect()
 }
 
 fn opts_for(p: &Path) -> Options {
-    let n = p
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let dialect = if n.starts_with("strict_") {
-        Dialect::Strict
-    } else if n.starts_with("jfl_") {
-        Dialect::JFuzzyLogic
-    } else {
-        Dialect::Tolerant
-    };
     Options {
-        dialect,
+        dialect: common::dialect_of(p),
         lints: false,
         ..Options::default()
     }
