@@ -245,6 +245,8 @@ def measure_biped(R, rnd):
                 R.add("biped", "simulate", "cpu", dur / cpu, {"round": rnd})
             if isinstance(inner, (int, float)) and inner > 0:
                 R.add("biped", "simulate", "summary", dur / inner, {"round": rnd, "steps": summ.get("steps")})
+    if rnd < SIM_ROUNDS:
+        measure_biped_parts(R, rnd, dur)
     if not bt.get("sweep") or rnd >= SWEEP_ROUNDS:
         return
     # 64 runs of the same scenario, mu = 1.00, 1.05, ..., 4.15 (one value each).
@@ -272,6 +274,64 @@ def measure_biped(R, rnd):
         R.add("sweep", "threads-%d" % threads, "sweep", runs / wall, {"round": rnd})
         # CPU seconds per wall second: shows whether the second thread got a core at all.
         R.add("sweep-cpu", "threads-%d" % threads, "sweep", cpu / wall, {"round": rnd})
+
+
+def scenario_dt(path):
+    import tomllib
+
+    try:
+        with open(path, "rb") as f:
+            return float(tomllib.load(f)["integrator"]["dt"])
+    except (OSError, KeyError, ValueError, TypeError):
+        return None
+
+
+def loop_run(R, mode, n):
+    """Wall time (s) of `count_loop MODE N`'s loop alone, from its `loop_s` field, or None."""
+    bt = R.tools["biped_parts"]
+    p = subprocess.run([bt["bin"], mode, str(n)], capture_output=True, text=True, timeout=300)
+    if p.returncode != 0:
+        R.errors[("biped", "parts")] = "count_loop %s exit %d: %s" % (
+            mode, p.returncode, (p.stderr.strip().splitlines() or ["?"])[-1][:200])
+        return None
+    for w in p.stdout.split(","):
+        if w.strip().startswith("loop_s "):
+            return float(w.split()[1])
+    R.errors[("biped", "parts")] = "count_loop %s printed no loop_s" % mode
+    return None
+
+
+def measure_biped_parts(R, rnd, dur):
+    """Where the closed loop's time goes: the same RK4 steps under a saturated PD law (the
+    dynamics-only floor), the closed loop without recording, and the controller alone."""
+    if not R.available("biped_parts") or ("biped", "parts") in R.errors:
+        return
+    dt = scenario_dt(R.tools["biped"]["scenario"])
+    if not dt:
+        R.errors[("biped", "parts")] = "no [integrator] dt in the scenario"
+        return
+    steps = int(round(dur / dt))
+    for mode, n in (("pd", steps), ("step", steps), ("ctrl", 4 * steps)):
+        t = loop_run(R, mode, n)
+        if t is None:
+            return
+        R.add("biped-parts", mode, "loop", t, {"round": rnd, "n": n})
+    R.parts_steps = steps
+
+
+def measure_callgrind_biped(R):
+    """Instructions per RK4 step under the PD law and under the controllers, and per
+    controller evaluation (difference of two counts, so setup cancels)."""
+    if not R.available("valgrind") or not R.available("biped_parts"):
+        return
+    bt = R.tools["biped_parts"]
+    for mode, (a, b) in (("pd", (500, 1500)), ("step", (500, 1500)), ("ctrl", (1000, 3000))):
+        ia = callgrind_ir([bt["bin"], mode, str(a)], "main")
+        ib = callgrind_ir([bt["bin"], mode, str(b)], "main")
+        if ia is None or ib is None:
+            R.errors[("callgrind", "biped", mode)] = "callgrind failed"
+            continue
+        R.add("callgrind-biped", mode, "per", (ib - ia) / (b - a))
 
 
 # ---------------------------------------------------------------------------------------
@@ -521,6 +581,7 @@ def report(R, path, started, load_before, load_after, elapsed):
         else:
             L.append("| 64-run sweep | not available: %s |" % (
                 R.errors.get(("biped", "sweep")) or T.get("biped", {}).get("sweep_reason", "no sweep")))
+        report_biped_parts(R, L)
     L.append("")
     L.append("## Targets")
     L.append("")
@@ -572,6 +633,11 @@ def report(R, path, started, load_before, load_after, elapsed):
         target("parser linear 1 → 8 MB", None, False)
     target("biped 5 s swapped scenario ≥ 250x real time", "%.0fx" % statistics.median(bsim) if bsim else None,
            bool(bsim) and statistics.median(bsim) >= 250)
+    tpd = vals(R, "biped-parts", "pd", "loop")
+    if tpd and getattr(R, "parts_steps", None):
+        dur = scenario_duration(T["biped"]["scenario"]) or 0
+        L.append("| (ceiling set by the dynamics alone: same steps under a PD law) | %.0fx | reported |" % (
+            dur / statistics.median(tpd)))
     m, _ = ratio(vals(R, "sweep", "threads-2", "sweep"), vals(R, "sweep", "threads-1", "sweep"))
     target("64-run sweep: 2 threads ≥ 1.8x 1 thread", m and "%.2fx" % m, m is not None and m >= 1.8)
     L.append("")
@@ -585,6 +651,37 @@ def report(R, path, started, load_before, load_after, elapsed):
     with open(tmp, "w") as f:
         f.write("\n".join(L))
     os.replace(tmp, path)
+
+
+def report_biped_parts(R, L):
+    """The rows of section 4 that split the closed loop into dynamics and controller."""
+    if not R.available("biped_parts"):
+        L.append("| where the time goes | not available: %s |" % R.why_not("biped_parts"))
+        return
+    if ("biped", "parts") in R.errors:
+        L.append("| where the time goes | failed: %s |" % R.errors[("biped", "parts")])
+        return
+    tpd, tst, tct = (vals(R, "biped-parts", m, "loop") for m in ("pd", "step", "ctrl"))
+    steps = getattr(R, "parts_steps", None)
+    if not (tpd and tst and tct and steps):
+        return
+    dur = scenario_duration(R.tools["biped"]["scenario"]) or 0
+    sim = lambda v: [dur / x for x in v]
+    L.append("| where the time goes (`target/release/examples/count_loop`, the loop's own wall time, "
+             "setup excluded): | |")
+    L.append("| the same %d RK4 steps with projection under a saturated PD law instead of the controllers "
+             "(the dynamics-only floor), simulated / wall time | %s |" % (steps, med_range(sim(tpd))))
+    L.append("| the closed loop of the scenario without output recording, simulated / wall time | %s |" %
+             med_range(sim(tst)))
+    L.append("| the controller alone, %d evaluations (HLC + 6 LLC each; one per RK4 stage), ms | %s |" % (
+        4 * steps, med_range([1e3 * x for x in tct])))
+    share = [1 - a / b for a, b in zip(tpd, tst)]
+    L.append("| share of the closed loop's time not in the dynamics (1 − floor/closed loop, per round) | %s |" %
+             med_range([100 * x for x in share], lambda x: "%.0f %%" % x))
+    cpd, cst, cct = (vals(R, "callgrind-biped", m, "per") for m in ("pd", "step", "ctrl"))
+    if cpd and cst and cct:
+        L.append("| instructions per RK4 step (callgrind): PD law / closed loop; per controller evaluation | "
+                 "%.0f / %.0f; %.0f |" % (cpd[0], cst[0], cct[0]))
 
 
 def na(R, key, need):
@@ -627,6 +724,7 @@ def main():
     print("instruction counts (callgrind)", flush=True)
     timed("callgrind", measure_callgrind, R)
     timed("callgrind", measure_callgrind_load, R)
+    timed("callgrind", measure_callgrind_biped, R)
     R.spent = spent
     report(R, results, started, lb, loadavg(), time.time() - t0)
     print("wrote %s" % results)

@@ -135,6 +135,12 @@ else
     else
         tool biped ok "" "bin=$ROOT/target/release/biped" "scenario=$SCEN" "sweep_reason=\`biped sweep\` does not exist yet"
     fi
+    # The instruction/time driver of the closed loop's parts (where the time goes).
+    if (cd "$ROOT" && cargo build --release -p biped --example count_loop) >>"$LOG" 2>&1; then
+        tool biped_parts ok "" "bin=$ROOT/target/release/examples/count_loop"
+    else
+        tool biped_parts fail "the count_loop example did not build (see build.log)"
+    fi
 fi
 
 # ---------------------------------------------------------------- inputs

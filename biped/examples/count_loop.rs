@@ -13,7 +13,8 @@
 //! stage and projection after each step, as `scenarios/paper-swapped.toml`) and `sim N`
 //! (the whole `paper-swapped.toml` run shortened to N ms); `hlc N` and `llc N` evaluate one
 //! shipped engine alone. Run a mode twice with different counts and divide the difference
-//! of the totals by the difference of the counts.
+//! of the totals by the difference of the counts. The last line printed ends with
+//! `loop_s S`, the wall time of the loop alone (setup excluded).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -42,6 +43,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Model::paper();
     let s0 = start(&model)?;
     let mut check = 0.0;
+    // Wall time of the measured loop alone (model and engine setup excluded), for the
+    // comparison harness's "where the time goes" rows.
+    let started = std::time::Instant::now();
     match mode.as_str() {
         "dyn" => {
             let mut data = Data::new(&model);
@@ -169,6 +173,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         other => return Err(format!("unknown mode {other}: dyn, ctrl, pd, step or sim").into()),
     }
-    println!("{mode}: {n}, checksum {check:.12}");
+    let loop_s = started.elapsed().as_secs_f64();
+    println!("{mode}: {n}, checksum {check:.12}, loop_s {loop_s:.6}");
     Ok(())
 }
