@@ -322,9 +322,62 @@ pub(crate) struct FlatConcl {
     pub index: u32,
     /// Global index of the output term (into the flattened output terms).
     pub gterm: u32,
-    /// The output is [`COutput::direct`]: fold the degree into its term degree instead of
-    /// recording an activation.
-    pub direct: bool,
+    /// How the degree reaches the output (its [`COutput::fold`]).
+    pub fold: Fold,
+    /// The output's accumulation (for [`Fold::Other`]).
+    pub accu: SNorm,
+}
+
+/// How a fired subconclusion reaches its output: recorded as an activation, or folded
+/// straight into the output term's degree with the output's accumulation (outputs whose
+/// defuzzifier reads only the per-term degrees: [`COutput::direct`] and
+/// [`COutput::spikes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Fold {
+    /// Push an activation.
+    List,
+    /// `max(d, w)`.
+    Max,
+    /// `d + w` (SUM, and NSUM before its global normalisation).
+    Sum,
+    /// `min(1, d + w)` (BSUM).
+    BSum,
+    /// Any other accumulation `s`.
+    Other,
+}
+
+impl Fold {
+    /// Folds `w` into `d` (`s`: the accumulation, read by [`Fold::Other`] only).
+    #[inline(always)]
+    pub(crate) fn apply(self, s: SNorm, d: &mut f64, w: f64) {
+        match self {
+            Fold::Max => *d = if w > *d { w } else { *d },
+            Fold::Sum => *d += w,
+            Fold::BSum => {
+                let t = *d + w;
+                *d = if t < 1.0 { t } else { 1.0 };
+            }
+            Fold::Other => {
+                // 0 is the identity of every S-norm; skipping it keeps the result exactly
+                // that of the activation list (which holds no zero degrees).
+                if w > 0.0 {
+                    *d = s.apply(*d, w);
+                }
+            }
+            Fold::List => {}
+        }
+    }
+}
+
+/// One spike of a singleton output ([`COutput::spikes`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Spike {
+    /// Term index within the output.
+    pub term: u32,
+    pub x: f64,
+    /// The term's membership at `x` (height times the point's degree).
+    pub m: f64,
 }
 
 /// The flat form of the block's plain rules, and the indices of the other rules.
@@ -405,7 +458,8 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
                 index: ci as u32,
                 // Set once the outputs' plans are known.
                 gterm: 0,
-                direct: false,
+                fold: Fold::List,
+                accu: SNorm::Max,
             });
         }
         frules.push(FlatRule {
@@ -500,6 +554,52 @@ pub(crate) struct COutput {
     /// reads those, with no activation list.
     pub direct: bool,
     pub direct_act: TNorm,
+    /// Weighted defuzzifier over constant singleton terms whose spikes' values follow
+    /// from the per-term degrees alone: every spike of membership 1 (so MIN and PROD
+    /// activation leave a degree as it is, and any accumulation of the activations equals
+    /// that of the degrees), or MAX accumulation with one activation operator, MIN or
+    /// PROD (`max(act(a, m), act(b, m)) = act(max(a, b), m)`). Rules fold their degrees
+    /// into the term degrees ([`COutput::fold`]); the spikes are listed in the general
+    /// path's order, so the weighted sums are the same sums.
+    pub spikes: Option<Box<[Spike]>>,
+    /// For [`COutput::spikes`] of membership below 1: MIN activation (else PROD).
+    pub spike_clip: bool,
+    /// How fired rules reach this output.
+    pub fold: Fold,
+    /// `range`, or the hull of the terms when they are constant: the defuzzification
+    /// interval, known before evaluation.
+    pub span: Option<(f64, f64)>,
+}
+
+/// The spikes of a weighted output's terms in the general path's order, if their values
+/// follow from the per-term degrees (see [`COutput::spikes`]).
+fn spikes_of(terms: &[Mf], accumulation: SNorm, acts: &[TNorm]) -> Option<Box<[Spike]>> {
+    if !acts
+        .iter()
+        .all(|a| matches!(a, TNorm::Min | TNorm::Product))
+    {
+        return None;
+    }
+    let mut out = Vec::new();
+    for (t, mf) in terms.iter().enumerate() {
+        if !mf.valid {
+            return None;
+        }
+        let mut push = |x: f64, y: f64| {
+            out.push(Spike {
+                term: t as u32,
+                x,
+                m: mf.height * y,
+            })
+        };
+        match mf.kind {
+            Kind::Singleton => push(mf.p[0], 1.0),
+            Kind::Singletons => mf.pts.iter().for_each(|&(x, y)| push(x, y)),
+            _ => return None,
+        }
+    }
+    let unit = out.iter().all(|s| s.m == 1.0);
+    (unit || (accumulation == SNorm::Max && acts.len() <= 1)).then(|| out.into_boxed_slice())
 }
 
 /// A parameter slot of a term bound to an input variable.
@@ -912,6 +1012,10 @@ impl Compiler {
                 cells: None,
                 direct: false,
                 direct_act: TNorm::Min,
+                spikes: None,
+                spike_clip: true,
+                fold: Fold::List,
+                span: None,
             });
         }
 
@@ -1095,13 +1199,45 @@ impl Compiler {
                     out.direct_act = a;
                 }
             }
+            if self.fast && out.plan == Plan::Weighted && !out.variable_terms && !hedged[o] {
+                let terms = &self.out_terms[out.term_start..out.term_start + out.n_terms];
+                out.spikes = spikes_of(terms, out.accumulation, &acts[o]);
+                if let [TNorm::Product] = acts[o][..] {
+                    out.spike_clip = false;
+                }
+            }
+            out.fold = if out.direct {
+                Fold::Max
+            } else if out.spikes.is_some() {
+                match out.accumulation {
+                    SNorm::Max => Fold::Max,
+                    SNorm::BoundedSum => Fold::BSum,
+                    SNorm::UnboundedSum | SNorm::NormalizedSum => Fold::Sum,
+                    _ => Fold::Other,
+                }
+            } else {
+                Fold::List
+            };
+            if !out.variable_terms {
+                out.span = out.range.or_else(|| {
+                    Some(
+                        self.out_terms[out.term_start..out.term_start + out.n_terms]
+                            .iter()
+                            .filter_map(Mf::hull)
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
+                                (a.min(c), b.max(d))
+                            }),
+                    )
+                });
+            }
         }
         for b in &mut blocks {
             if let Some((f, _)) = &mut b.flat {
                 for c in f.concls.iter_mut() {
                     let o = &outputs[c.output as usize];
                     c.gterm = (o.term_start + c.term as usize) as u32;
-                    c.direct = o.direct;
+                    c.fold = o.fold;
+                    c.accu = o.accumulation;
                 }
                 if let Some(g) = &mut b.grid {
                     g.cells = g
@@ -1119,7 +1255,7 @@ impl Compiler {
                             };
                             let cs = &f.concls[r.concls.0 as usize..r.concls.1 as usize];
                             let (gterm, cweight) = match cs {
-                                [c] if c.direct => (c.gterm, c.weight),
+                                [c] if c.fold == Fold::Max => (c.gterm, c.weight),
                                 _ => (NO_TERM, 0.0),
                             };
                             GridCell {

@@ -2,13 +2,14 @@
 
 use crate::defuzzify::{defuzzify, defuzzify_direct, Act, OutputView, Scratch};
 use crate::engine::{
-    Antecedent, CExpr, CRule, Engine, Flat, Grid, GridCell, InputId, Lit, OutputId, TermId, Weight,
-    MAX_GRID_DIMS, NO_RULE, NO_TERM,
+    Antecedent, CExpr, CRule, Engine, Flat, Fold, Grid, GridCell, InputId, Lit, OutputId, TermId,
+    Weight, MAX_GRID_DIMS, NO_RULE, NO_TERM,
 };
 use crate::error::Error;
 use crate::hedge::Hedge;
 use crate::norm::{SNorm, TNorm};
 use crate::term::Mf;
+use crate::variable::Defuzzifier;
 
 /// Evaluates an [`Engine`]. Holds all scratch memory, so [`Evaluator::evaluate`]
 /// allocates nothing, and the previous outputs that `DEFAULT := NC` keeps.
@@ -31,6 +32,10 @@ pub struct Evaluator {
     rule_deg: Vec<f64>,
     acts: Vec<Vec<Act>>,
     out_deg: Vec<f64>,
+    /// NSUM outputs with [`COutput::spikes`]: the plain sums behind `out_deg`.
+    ///
+    /// [`COutput::spikes`]: crate::engine::COutput::spikes
+    raw: Vec<f64>,
     verts: Vec<Vec<(f64, f64)>>,
     scratch: Scratch,
     outputs: Vec<f64>,
@@ -95,6 +100,7 @@ impl Evaluator {
                 .map(|o| Vec::with_capacity(o.n_conclusions))
                 .collect(),
             out_deg: vec![0.0; out_terms.len()],
+            raw: vec![0.0; out_terms.len()],
             out_terms,
             verts,
             scratch,
@@ -308,6 +314,34 @@ impl Evaluator {
         }
         let sum = o.accumulation.is_sum();
         let mut acc = 0.0;
+        if o.spikes.is_some() {
+            // Degrees were folded per term (see `COutput::spikes`): every activation of a
+            // term is one degree, at membership 1 (sums) or under MAX.
+            let from = if o.accumulation == SNorm::NormalizedSum {
+                &self.raw
+            } else {
+                &self.out_deg
+            };
+            let deg = &from[o.term_start..o.term_start + o.n_terms];
+            for (&d, mf) in deg.iter().zip(terms) {
+                if d <= 0.0 {
+                    continue;
+                }
+                let m = mf.eval(x);
+                let g = if m == 1.0 {
+                    d
+                } else if o.spike_clip {
+                    d.min(m)
+                } else {
+                    d * m
+                };
+                acc = if sum {
+                    acc + g
+                } else {
+                    o.accumulation.apply(acc, g)
+                };
+            }
+        }
         for a in &self.acts[output.0] {
             let mut m = terms[a.term as usize].eval(x);
             let hedges = &e.blocks[a.block as usize].rules[a.rule as usize].conclusions
@@ -572,28 +606,45 @@ impl Evaluator {
         for (oi, o) in e.outputs.iter().enumerate() {
             let acts = &self.acts[oi];
             let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
-            let fold = if o.accumulation == SNorm::NormalizedSum {
-                SNorm::BoundedSum
+            if o.fold != Fold::List {
+                // Rules outside the flat form (other antecedents, input weights).
+                for a in acts {
+                    o.fold
+                        .apply(o.accumulation, &mut od[a.term as usize], a.degree);
+                }
             } else {
-                o.accumulation
-            };
-            for a in acts {
-                let d = &mut od[a.term as usize];
-                *d = fold.apply(*d, a.degree);
+                let fold = if o.accumulation == SNorm::NormalizedSum {
+                    SNorm::BoundedSum
+                } else {
+                    o.accumulation
+                };
+                for a in acts {
+                    let d = &mut od[a.term as usize];
+                    *d = fold.apply(*d, a.degree);
+                }
+            }
+            if let Some(spikes) = &o.spikes {
+                let raw = &mut self.raw[o.term_start..o.term_start + o.n_terms];
+                let value = spike_average(o, spikes, od, raw);
+                finish(o, &mut self.outputs[oi], &mut self.has_prev[oi], value);
+                continue;
             }
             if !o.enabled {
                 self.outputs[oi] = f64::NAN;
                 continue;
             }
             let terms = &self.out_terms[o.term_start..o.term_start + o.n_terms];
-            let (lo, hi) = match o.range {
+            let (lo, hi) = match o.span {
                 Some(r) => r,
-                None => terms
-                    .iter()
-                    .filter_map(Mf::hull)
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
-                        (a.min(c), b.max(d))
-                    }),
+                None => match o.range {
+                    Some(r) => r,
+                    None => terms
+                        .iter()
+                        .filter_map(Mf::hull)
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
+                            (a.min(c), b.max(d))
+                        }),
+                },
             };
             let empty = lo >= hi || lo.is_nan() || hi.is_nan();
             let value = if empty && !o.defuzzifier.is_weighted() {
@@ -622,20 +673,84 @@ impl Evaluator {
                     defuzzify(&view, acts, &mut self.scratch)
                 }
             };
-            let v = match value {
-                Some(v) => {
-                    self.has_prev[oi] = true;
-                    v
-                }
-                None if o.hold && self.has_prev[oi] => self.outputs[oi],
-                None => o.default.unwrap_or(f64::NAN),
-            };
-            self.outputs[oi] = match o.lock {
-                Some((lo, hi)) if !v.is_nan() => v.clamp(lo, hi),
-                _ => v,
-            };
+            finish(o, &mut self.outputs[oi], &mut self.has_prev[oi], value);
         }
     }
+}
+
+/// Stores the value of output `o` (`None`: no rule active) in `out`, with the NC /
+/// DEFAULT fallback and the `lock_range` clamp.
+#[inline(always)]
+fn finish(o: &crate::engine::COutput, out: &mut f64, has_prev: &mut bool, value: Option<f64>) {
+    if !o.enabled {
+        *out = f64::NAN;
+        return;
+    }
+    let v = match value {
+        Some(v) => {
+            *has_prev = true;
+            v
+        }
+        None if o.hold && *has_prev => *out,
+        None => o.default.unwrap_or(f64::NAN),
+    };
+    *out = match o.lock {
+        Some((lo, hi)) if !v.is_nan() => v.clamp(lo, hi),
+        _ => v,
+    };
+}
+
+/// The weighted average (or sum) of a [`COutput::spikes`] output from its per-term degrees
+/// `deg`, with the arithmetic of the general path (`defuzzify::weighted`); `None` when
+/// the total weight is 0. NSUM: `deg` holds the plain sums, kept in `raw` (for
+/// [`Evaluator::membership`]) and replaced by their bounded sums.
+///
+/// [`COutput::spikes`]: crate::engine::COutput::spikes
+#[inline]
+fn spike_average(
+    o: &crate::engine::COutput,
+    spikes: &[crate::engine::Spike],
+    deg: &mut [f64],
+    raw: &mut [f64],
+) -> Option<f64> {
+    let (mut sw, mut swx) = (0.0, 0.0);
+    if o.accumulation == SNorm::NormalizedSum {
+        // Spike values are the plain sums (memberships are 1 for sum types).
+        let scale = 1.0
+            / spikes
+                .iter()
+                .fold(1.0f64, |m, s| m.max(deg[s.term as usize]));
+        for s in spikes {
+            let w = deg[s.term as usize] * scale;
+            sw += w;
+            swx += w * s.x;
+        }
+        raw.copy_from_slice(deg);
+        for d in deg.iter_mut() {
+            // min(1, Σ) is the bounded sum folded in the same order, exactly.
+            *d = d.min(1.0);
+        }
+    } else {
+        for s in spikes {
+            let d = deg[s.term as usize];
+            let w = if s.m == 1.0 {
+                d
+            } else if o.spike_clip {
+                d.min(s.m)
+            } else {
+                d * s.m
+            };
+            sw += w;
+            swx += w * s.x;
+        }
+    }
+    if sw <= 0.0 {
+        return None;
+    }
+    Some(match o.defuzzifier {
+        Defuzzifier::WeightedSum => swx,
+        _ => swx / sw,
+    })
 }
 
 /// Where fired flat rules go.
@@ -660,9 +775,8 @@ impl FlatOut<'_> {
         if d > 0.0 {
             for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
                 let w = d * c.weight;
-                if c.direct {
-                    let o = &mut self.out_deg[c.gterm as usize];
-                    *o = o.max(w);
+                if c.fold != Fold::List {
+                    c.fold.apply(c.accu, &mut self.out_deg[c.gterm as usize], w);
                 } else if w > 0.0 {
                     self.acts[c.output as usize].push(Act {
                         term: c.term,
@@ -734,6 +848,15 @@ fn run_grid<const MIN: bool>(
         }
     };
     let n = g.dims.len();
+    if let [d0] = &g.dims[..] {
+        for &(ia, da) in act.of(d0.input) {
+            let c = &g.cells[(ia * d0.stride) as usize];
+            if c.rule != NO_RULE {
+                out.fire_cell(f, c, da);
+            }
+        }
+        return;
+    }
     if let [d0, d1] = &g.dims[..] {
         let (a, b) = (act.of(d0.input), act.of(d1.input));
         for &(ia, da) in a {
@@ -833,9 +956,8 @@ fn run_flat<const MIN: bool>(
                 if d > 0.0 {
                     for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
                         let w = d * c.weight;
-                        if c.direct {
-                            let o = &mut out_deg[c.gterm as usize];
-                            *o = o.max(w);
+                        if c.fold != Fold::List {
+                            c.fold.apply(c.accu, &mut out_deg[c.gterm as usize], w);
                         } else if w > 0.0 {
                             acts[c.output as usize].push(Act {
                                 term: c.term,

@@ -97,3 +97,126 @@ proptest! {
         agree(grid3(), &row)?;
     }
 }
+
+/// A singleton output whose term `lo` is concluded three times (degrees a, a, b) and `hi`
+/// once (degree a), with `x` giving `a = 1 − x` and `b = x`; `z` is concluded by a rule
+/// that never fires at the points used, so it takes its DEFAULT.
+fn spikes(accu: SNorm, d: Defuzzifier, act: TNorm, hi_height: f64) -> EngineDef {
+    EngineDef::new("spikes")
+        .input(
+            InputVariable::new("x", 0.0, 1.0)
+                .term("a", Shape::points(&[(0.0, 1.0), (1.0, 0.0)]))
+                .term("b", Shape::points(&[(0.0, 0.0), (1.0, 1.0)]))
+                .term("never", Shape::points(&[(2.0, 0.0), (3.0, 1.0)])),
+        )
+        .output(
+            OutputVariable::new("y", -1.0, 3.0)
+                .term("lo", Shape::singleton(-0.5))
+                .term_def(TermDef::new("hi", Shape::singleton(2.0)).with_height(hi_height))
+                .defuzzifier(d)
+                .accumulate(accu),
+        )
+        .output(
+            OutputVariable::new("z", 0.0, 1.0)
+                .term("one", Shape::singleton(1.0))
+                .defuzzifier(d)
+                .default_value(0.25),
+        )
+        .rule_block(
+            RuleBlock::new("r")
+                .activation(act)
+                .rule(Rule::new(Expr::is("x", "a"), "y", "lo").then("y", "hi"))
+                .rule(Rule::new(Expr::is("x", "a"), "y", "lo"))
+                .rule(Rule::new(Expr::is("x", "b"), "y", "lo"))
+                .rule(Rule::new(Expr::is("x", "never"), "z", "one")),
+        )
+}
+
+/// The folded singleton path must accumulate with the output's own operator: each
+/// accumulation gives a different result here, computed from the definitions.
+#[test]
+fn singleton_outputs_use_their_accumulation() {
+    let x: f64 = 0.3;
+    let (a, b) = (1.0 - x, x);
+    let (xlo, xhi) = (-0.5, 2.0);
+    let mut seen = Vec::new();
+    for d in [Defuzzifier::WeightedAverage, Defuzzifier::WeightedSum] {
+        for accu in [
+            SNorm::Max,
+            SNorm::BoundedSum,
+            SNorm::UnboundedSum,
+            SNorm::NormalizedSum,
+            SNorm::ProbabilisticSum,
+        ] {
+            // Accumulated heights of the two spikes (NSUM: normalised by the largest).
+            let (lo, hi) = match accu {
+                SNorm::Max => (a, a),
+                SNorm::BoundedSum => ((a + a + b).min(1.0), a),
+                SNorm::UnboundedSum => (a + a + b, a),
+                SNorm::NormalizedSum => (1.0, a / (a + a + b)),
+                _ => (1.0 - (1.0 - a) * (1.0 - a) * (1.0 - b), a),
+            };
+            let want = match d {
+                Defuzzifier::WeightedSum => lo * xlo + hi * xhi,
+                _ => (lo * xlo + hi * xhi) / (lo + hi),
+            };
+            let def = spikes(accu, d, TNorm::Min, 1.0);
+            for engine in [
+                Engine::new(def.clone()).unwrap(),
+                Engine::new_general(def).unwrap(),
+            ] {
+                let mut ev = engine.evaluator();
+                let mut out = [0.0; 2];
+                ev.evaluate(&[x], &mut out).unwrap();
+                assert!(
+                    (out[0] - want).abs() < 1e-12,
+                    "{accu:?} {d:?}: {} vs {want}",
+                    out[0]
+                );
+                // Nothing concludes `z` at this point: its DEFAULT.
+                assert_eq!(out[1], 0.25);
+                assert_eq!(ev.fired_rules().count(), 3);
+            }
+            seen.push(want);
+        }
+    }
+    // The cases are distinguishable (else a wrong accumulation could pass), except NSUM
+    // and SUM, whose normalisation cancels in the weighted average.
+    for (i, p) in seen.iter().enumerate() {
+        for (j, q) in seen.iter().enumerate().skip(i + 1) {
+            if (i, j) != (2, 3) {
+                assert!((p - q).abs() > 1e-3, "cases {i} and {j} coincide");
+            }
+        }
+    }
+}
+
+/// A spike below height 1 under MAX: `min(degree, height)` for MIN activation,
+/// `degree · height` for PROD.
+#[test]
+fn low_singletons_follow_the_activation() {
+    let x: f64 = 0.3;
+    let a = 1.0 - x;
+    let h = 0.5;
+    for act in [TNorm::Min, TNorm::Product] {
+        let hi = if act == TNorm::Min { a.min(h) } else { a * h };
+        let want = (a * -0.5 + hi * 2.0) / (a + hi);
+        let def = spikes(SNorm::Max, Defuzzifier::WeightedAverage, act, h);
+        for engine in [
+            Engine::new(def.clone()).unwrap(),
+            Engine::new_general(def).unwrap(),
+        ] {
+            let mut ev = engine.evaluator();
+            let mut out = [0.0; 2];
+            ev.evaluate(&[x], &mut out).unwrap();
+            assert!(
+                (out[0] - want).abs() < 1e-12,
+                "{act:?}: {} vs {want}",
+                out[0]
+            );
+            // The implied set: the spikes at their activated heights.
+            let m = ev.membership(OutputId(0), 2.0);
+            assert!((m - hi).abs() < 1e-15, "{act:?}: membership {m} vs {hi}");
+        }
+    }
+}

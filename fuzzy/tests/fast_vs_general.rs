@@ -124,13 +124,58 @@ fn engine(seed: u64) -> Case {
         SNorm::NormalizedSum,
         SNorm::UnboundedSum,
     ];
+    // Singleton outputs (zero-order Sugeno, COGS) take any accumulation.
+    let spike_accus = [
+        SNorm::Max,
+        SNorm::Max,
+        SNorm::BoundedSum,
+        SNorm::NormalizedSum,
+        SNorm::UnboundedSum,
+        SNorm::ProbabilisticSum,
+    ];
     let mut out_terms = Vec::new();
     for o in 0..n_out {
         let n = 2 + r.below(4);
-        let mut v = OutputVariable::new(format!("out{o}"), -1.0, 1.0)
-            .defuzzifier(defuzzifiers[r.below(defuzzifiers.len())])
-            .default_value(0.0);
-        v.accumulation = Some(accus[r.below(accus.len())]);
+        let singletons = r.chance(0.4);
+        let mut v = OutputVariable::new(format!("out{o}"), -1.0, 1.0);
+        if singletons {
+            v = v.defuzzifier(if r.chance(0.6) {
+                Defuzzifier::WeightedAverage
+            } else {
+                Defuzzifier::WeightedSum
+            });
+            v.accumulation = Some(spike_accus[r.below(spike_accus.len())]);
+        } else {
+            v = v.defuzzifier(defuzzifiers[r.below(defuzzifiers.len())]);
+            v.accumulation = Some(accus[r.below(accus.len())]);
+        }
+        // No rule active: DEFAULT, NC (previous value) or NaN; and sometimes the
+        // RANGE lock (weighted sums leave the range).
+        if r.chance(0.7) {
+            v = v.default_value(r.range(-1.0, 1.0));
+        }
+        v = v.hold(r.chance(0.2)).locked(r.chance(0.2));
+        if singletons {
+            for name in term_names(n) {
+                // Mostly height 1 (the folded path), sometimes lower (folded under MAX
+                // with one activation operator only).
+                let h = if r.chance(0.35) {
+                    r.range(0.2, 1.0)
+                } else {
+                    1.0
+                };
+                let s = if r.chance(0.2) {
+                    let y = if r.chance(0.5) { 1.0 } else { r.unit() };
+                    Shape::singletons(&[(r.range(-1.0, 1.0), 1.0), (r.range(-1.0, 1.0), y)])
+                } else {
+                    Shape::singleton(r.range(-1.0, 1.0))
+                };
+                v = v.term_def(TermDef::new(name, s).with_height(h));
+            }
+            out_terms.push(n);
+            def = def.output(v);
+            continue;
+        }
         // Half of the outputs are partitions (overlaps at most pairwise: the fastest
         // cells), as controllers usually have.
         let partition = r.chance(0.5);
@@ -204,12 +249,22 @@ fn engine(seed: u64) -> Case {
         if n_out > 1 && r.chance(0.3) {
             rule = rule.then("out1", format!("t{}", r.below(out_terms[1])));
         }
+        if r.chance(0.15) {
+            // A second subconclusion on the same output.
+            rule = rule.then(format!("out{o}"), format!("t{}", r.below(out_terms[o])));
+        }
         block = block.rule(rule);
     }
     def = def.rule_block(block);
     // Sometimes a second block with the other operators: NOT, hedges, OR.
     if r.chance(0.4) {
-        let mut extra = RuleBlock::new("extra").and_or(and).activation(act);
+        // Sometimes the other activation operator: two operators on one output.
+        let act2 = match (r.chance(0.3), act) {
+            (true, TNorm::Min) => TNorm::Product,
+            (true, _) => TNorm::Min,
+            (false, a) => a,
+        };
+        let mut extra = RuleBlock::new("extra").and_or(and).activation(act2);
         let d = r.below(n_in);
         let lit = |r: &mut Rng| format!("t{}", r.below(in_terms[d]));
         let (t0, t1) = (lit(r), lit(r));
@@ -278,7 +333,12 @@ fn check(seed: u64, picks: &[(bool, f64, usize)]) -> Result<(), TestCaseError> {
             }
             let tol = 2e-12;
             let ok = close(*a, *b, tol);
-            let maxima = !(d == Defuzzifier::Centroid || d == Defuzzifier::Bisector);
+            let maxima = matches!(
+                d,
+                Defuzzifier::SmallestOfMaximum
+                    | Defuzzifier::LargestOfMaximum
+                    | Defuzzifier::MeanOfMaximum
+            );
             prop_assert!(ok || maxima, "output {o} at {x:?}: fast {a} vs general {b}");
         }
         for i in 0..n_in {

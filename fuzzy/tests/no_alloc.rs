@@ -105,3 +105,38 @@ fn every_path_is_allocation_free() {
         );
     assert_no_alloc(engine, &grid(7, -1.0, 1.0, 2));
 }
+
+#[test]
+fn singleton_outputs_are_allocation_free() {
+    // The folded singleton path (every accumulation), one rule concluding two outputs.
+    for s in [
+        SNorm::Max,
+        SNorm::BoundedSum,
+        SNorm::NormalizedSum,
+        SNorm::UnboundedSum,
+        SNorm::ProbabilisticSum,
+    ] {
+        let out = |name: &str| {
+            OutputVariable::new(name, 0.0, 3.0)
+                .term("one", Shape::singleton(1.0))
+                .term("mu", Shape::singleton(2.0))
+                .defuzzifier(Defuzzifier::WeightedAverage)
+                .accumulate(s)
+                .default_value(1.0)
+        };
+        let engine = EngineDef::new("hlc-like")
+            .input(
+                InputVariable::new("x", 0.0, 1.0)
+                    .term("lo", Shape::points(&[(0.0, 1.0), (0.6, 0.0)]))
+                    .term("hi", Shape::points(&[(0.4, 0.0), (1.0, 1.0)])),
+            )
+            .output(out("k1"))
+            .output(out("k2"))
+            .rule_block(
+                RuleBlock::new("r")
+                    .rule(Rule::new(Expr::is("x", "lo"), "k1", "one").then("k2", "mu"))
+                    .rule(Rule::new(Expr::is("x", "hi"), "k1", "mu").then("k2", "one")),
+            );
+        assert_no_alloc(engine, &grid(11, -0.2, 1.2, 1));
+    }
+}
