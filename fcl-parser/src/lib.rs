@@ -56,6 +56,7 @@
 
 pub mod ast;
 pub mod diagnostic;
+mod direct;
 pub mod error;
 pub mod format;
 pub mod lex;
@@ -281,13 +282,57 @@ pub fn parse(src: &str) -> Result<EngineDef, Error> {
 /// # Errors
 /// As [`load_str`].
 pub fn parse_engine(src: &str) -> Result<fuzzy::Engine, Error> {
-    let mut doc = load_str(
+    load_engine(
         src,
         &Options {
             lints: false,
             ..Options::default()
         },
+    )
+}
+
+/// Reads the first function block of FCL text as a ready engine, without warnings (so
+/// without lints): [`load_direct`] when it can read the text, else [`load_str`]. Accepts
+/// and rejects the same texts as [`load_str`], with the same errors.
+///
+/// # Errors
+/// As [`load_str`].
+pub fn load_engine(src: &str, opts: &Options) -> Result<fuzzy::Engine, Error> {
+    if let Some(engine) = load_direct(src, opts) {
+        return Ok(engine);
+    }
+    let mut doc = load_str(
+        src,
+        &Options {
+            lints: false,
+            ..*opts
+        },
     )?;
     let i = doc.position(None).ok_or_else(|| doc.no_such_block(None))?;
     Ok(doc.blocks.swap_remove(i).engine)
+}
+
+/// The direct path alone: the first function block's engine, with the rules of the rule
+/// blocks read straight from the text into the engine's rule base (no tokens or syntax-tree
+/// nodes for them; see the `direct` module). `None` when this path does not read the
+/// text: a dialect other than the tolerant ones, a rule form it does not cover, or any
+/// error (the errors are [`load_str`]'s to report). When it returns an engine, [`load_str`]
+/// gives the same one.
+pub fn load_direct(src: &str, opts: &Options) -> Option<fuzzy::Engine> {
+    let cfg = direct::Cfg::new(opts.dialect, &opts.limits)?;
+    if src.len() > MAX_LEN {
+        return None;
+    }
+    let mut regions = Vec::new();
+    let toks = lex::lex_spliced(src, &cfg, &mut regions)?;
+    limits::check_tokens(&toks, src, opts.dialect, &opts.limits).ok()?;
+    let file = parse::parse_tokens_limited(&toks, src, opts.dialect, opts.limits.depth()).ok()?;
+    limits::check_file(&file, &opts.limits).ok()?;
+    let attached = direct::attach(src, cfg, &file, &regions)?;
+    let mut diags = Vec::new();
+    let mut blocks = lower::lower_file_with(&file, opts.dialect, &mut diags, Some(&attached));
+    if diags.iter().any(Diagnostic::is_error) || blocks.is_empty() {
+        return None;
+    }
+    Some(blocks.swap_remove(0).engine)
 }

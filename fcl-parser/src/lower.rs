@@ -40,7 +40,7 @@ pub struct SpanMap {
     pub blocks: HashMap<usize, Span>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 enum SymKind {
     Input(usize),
     Output(usize),
@@ -225,6 +225,18 @@ fn list<'a>(names: impl Iterator<Item = &'a str>) -> String {
 
 /// Lowers every function block of `file`; diagnostics (errors and warnings) go to `diags`.
 pub fn lower_file(file: &File, dialect: Dialect, diags: &mut Vec<Diagnostic>) -> Vec<LoweredBlock> {
+    lower_file_with(file, dialect, diags, None)
+}
+
+/// As [`lower_file`], with the runs of rules the lexer left out of `file` (the direct path,
+/// [`crate::direct`]); a run it cannot resolve is an error diagnostic (the caller then reads
+/// the text the other way).
+pub(crate) fn lower_file_with(
+    file: &File,
+    dialect: Dialect,
+    diags: &mut Vec<Diagnostic>,
+    direct: Option<&crate::direct::Attached<'_>>,
+) -> Vec<LoweredBlock> {
     let mut out = Vec::new();
     let mut seen: HashMap<String, Span> = HashMap::new();
     for fb in &file.blocks {
@@ -236,7 +248,7 @@ pub fn lower_file(file: &File, dialect: Dialect, diags: &mut Vec<Diagnostic>) ->
                 );
             }
         }
-        if let Some(b) = lower_block(fb, dialect, diags) {
+        if let Some(b) = lower_block(fb, dialect, diags, direct) {
             out.push(b);
         }
     }
@@ -255,6 +267,7 @@ fn lower_block(
     fb: &FunctionBlock,
     dialect: Dialect,
     diags: &mut Vec<Diagnostic>,
+    direct: Option<&crate::direct::Attached<'_>>,
 ) -> Option<LoweredBlock> {
     let first_error = diags.iter().filter(|d| d.is_error()).count();
     let mut cx = Cx {
@@ -662,12 +675,15 @@ fn lower_block(
         .items
         .iter()
         .map(|it| match it {
-            FbItem::RuleBlock(rb) => rb.items.len(),
+            FbItem::RuleBlock(rb) => {
+                rb.items.len() + direct.map_or(0, |d| d.of(rb.keyword).map(|r| r.rules).sum())
+            }
             _ => 0,
         })
         .sum();
     cx.rules.reserve(n_rules);
     let mut block_names: HashMap<String, Span> = HashMap::new();
+    let mut cache = ResolveCache::default();
     for item in &fb.items {
         let FbItem::RuleBlock(rb) = item else {
             continue;
@@ -758,6 +774,24 @@ fn lower_block(
                     if lower_rule(&mut cx, r, &mut concludes) {
                         spans.rules[bi].push(r.span);
                     }
+                }
+            }
+        }
+        if let Some(d) = direct {
+            for run in d.of(rb.keyword) {
+                let mut sink = Resolve {
+                    cx: &mut cx,
+                    concludes: &mut concludes,
+                    numbered: &mut numbered,
+                    cache: &mut cache,
+                };
+                let read = crate::direct::rules(d.src, run.start, &d.cfg, &mut sink);
+                if read != Ok((run.end, run.rules)) {
+                    cx.err(Diagnostic::error(
+                        rb.keyword,
+                        "left to the syntax-tree path",
+                    ));
+                    break;
                 }
             }
         }
@@ -1331,6 +1365,115 @@ fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl, concludes: &mut [bool]) -> bool {
     }
 }
 
+/// Resolves the direct path's rules into `cx.rules` as [`lower_rule`] does the syntax
+/// tree's; anything [`lower_rule`] would report gives up instead (no diagnostics here).
+struct Resolve<'a, 'b> {
+    cx: &'a mut Cx<'b>,
+    concludes: &'a mut [bool],
+    /// The block's numeric labels so far.
+    numbered: &'a mut FxMap<u64, Span>,
+    cache: &'a mut ResolveCache,
+}
+
+/// Names resolved so far, by packed spelling ([`crate::direct::Word::key`]): a large rule
+/// base repeats a few names, and one `u64` hash is cheaper than lower-casing and hashing
+/// each occurrence.
+#[derive(Default)]
+struct ResolveCache {
+    vars: FxMap<u64, SymKind>,
+    /// (term spelling, variable kind: 0 input / 1 output, variable index) → term index
+    terms: FxMap<(u64, u32, u32), u32>,
+}
+
+use crate::direct::{GiveUp, Word};
+
+impl Resolve<'_, '_> {
+    fn sym(&mut self, w: Word<'_>) -> Result<SymKind, GiveUp> {
+        if w.key != 0 {
+            if let Some(&k) = self.cache.vars.get(&w.key) {
+                return Ok(k);
+            }
+        }
+        let k = with_lower(w.text, |k| self.cx.syms.get(k).map(|s| s.kind)).ok_or(GiveUp)?;
+        if w.key != 0 {
+            self.cache.vars.insert(w.key, k);
+        }
+        Ok(k)
+    }
+
+    fn term(&mut self, output: bool, var: usize, w: Word<'_>) -> Result<usize, GiveUp> {
+        let key = (w.key, u32::from(output), var as u32);
+        if w.key != 0 {
+            if let Some(&t) = self.cache.terms.get(&key) {
+                return Ok(t as usize);
+            }
+        }
+        let terms = if output {
+            &self.cx.out_terms
+        } else {
+            &self.cx.in_terms
+        };
+        let t = terms
+            .get(var)
+            .and_then(|ts| ts.iter().position(|d| d.eq_ignore_ascii_case(w.text)))
+            .ok_or(GiveUp)?;
+        if w.key != 0 {
+            self.cache.terms.insert(key, t as u32);
+        }
+        Ok(t)
+    }
+}
+
+impl crate::direct::Sink for Resolve<'_, '_> {
+    fn is(&mut self, var: Word<'_>, term: Word<'_>, negated: bool) -> Result<(), GiveUp> {
+        let SymKind::Input(i) = self.sym(var)? else {
+            return Err(GiveUp);
+        };
+        let t = self.term(false, i, term)?;
+        self.cx.rules.is(i, t, &[], negated);
+        Ok(())
+    }
+    fn var(&mut self, var: Word<'_>) -> Result<(), GiveUp> {
+        let SymKind::Input(i) = self.sym(var)? else {
+            return Err(GiveUp);
+        };
+        self.cx.rules.var(i);
+        Ok(())
+    }
+    fn not(&mut self) {
+        self.cx.rules.not();
+    }
+    fn and(&mut self) {
+        self.cx.rules.and();
+    }
+    fn or(&mut self) {
+        self.cx.rules.or();
+    }
+    fn conclusion(&mut self, var: Word<'_>, term: Word<'_>) -> Result<(), GiveUp> {
+        let SymKind::Output(o) = self.sym(var)? else {
+            return Err(GiveUp);
+        };
+        let t = self.term(true, o, term)?;
+        self.cx
+            .rules
+            .conclusion(o, t, &[], ResolvedParam::Value(1.0));
+        if let Some(c) = self.concludes.get_mut(o) {
+            *c = true;
+        }
+        Ok(())
+    }
+    fn finish(&mut self, label: &str, weight: Option<f64>) -> Result<(), GiveUp> {
+        let n = canonical_number(label).ok_or(GiveUp)?;
+        if self.numbered.insert(n, Span::default()).is_some() {
+            return Err(GiveUp);
+        }
+        self.cx
+            .rules
+            .finish_rule(Some(label), ResolvedParam::Value(weight.unwrap_or(1.0)))
+            .map_err(|_| GiveUp)
+    }
+}
+
 fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<ResolvedParam> {
     let p = param(cx, w, "a weight")?;
     match p {
@@ -1344,7 +1487,7 @@ fn weight(cx: &mut Cx<'_>, w: &Value) -> Option<ResolvedParam> {
             }
             Some(ResolvedParam::Value(v))
         }
-        Param::Input(name) => match with_lower(&name, |k| cx.syms.get(k).map(|s| s.kind.clone())) {
+        Param::Input(name) => match with_lower(&name, |k| cx.syms.get(k).map(|s| s.kind)) {
             Some(SymKind::Input(i)) => Some(ResolvedParam::Input(i)),
             _ => None,
         },

@@ -1,0 +1,402 @@
+//! The direct load path (`load_direct`, used by `load_engine` and `parse_engine`) against
+//! the syntax-tree path (`load_str`): on every fixture, on random mutations of the fixtures
+//! and on random rule bases, both give the same engine or the same error, and the direct path
+//! returns an engine only where the syntax-tree path does (the same one).
+
+use fcl_parser::{load_direct, load_engine, load_str, Dialect, Limits, Options};
+use proptest::prelude::*;
+
+mod common;
+use common::{dialect_of, fcl_files};
+
+/// What a path made of a text: the first block's definition, or the error.
+fn reference(src: &str, opts: &Options) -> Result<fuzzy::EngineDef, String> {
+    let opts = Options {
+        lints: false,
+        ..*opts
+    };
+    match load_str(src, &opts) {
+        Ok(doc) => doc.block(None).cloned().map_err(|e| format!("{e:?}")),
+        Err(e) => Err(format!("{e:?}")),
+    }
+}
+
+/// Checks the two paths agree on `src`; returns whether the direct path read it.
+fn agree(src: &str, opts: &Options) -> Result<bool, TestCaseError> {
+    let want = reference(src, opts);
+    let got = load_engine(src, opts)
+        .map(fuzzy::Engine::into_def)
+        .map_err(|e| format!("{e:?}"));
+    prop_assert_eq!(&got, &want, "load_engine differs from load_str on\n{}", src);
+    match load_direct(src, opts) {
+        Some(e) => {
+            prop_assert_eq!(
+                Ok(e.def()),
+                want.as_ref(),
+                "the direct path read a text differently:\n{}",
+                src
+            );
+            Ok(true)
+        }
+        None => Ok(false),
+    }
+}
+
+/// `// limits: FIELD = N` on the first line lowers one limit (as in the fixture tests).
+fn limits_of(text: &str) -> Limits {
+    let mut l = Limits::default();
+    let Some((field, value)) = text
+        .lines()
+        .next()
+        .and_then(|t| t.strip_prefix("// limits:"))
+        .and_then(|r| r.split_once('='))
+    else {
+        return l;
+    };
+    let value: usize = value.trim().parse().expect("a number");
+    let slot = match field.trim() {
+        "identifier_length" => &mut l.identifier_length,
+        "inputs" => &mut l.inputs,
+        "outputs" => &mut l.outputs,
+        "terms" => &mut l.terms,
+        "points" => &mut l.points,
+        "rules" => &mut l.rules,
+        "rule_blocks" => &mut l.rule_blocks,
+        "subconditions" => &mut l.subconditions,
+        "subconclusions" => &mut l.subconclusions,
+        "nesting_depth" => &mut l.nesting_depth,
+        other => panic!("unknown limit `{other}`"),
+    };
+    *slot = value;
+    l
+}
+
+fn fixtures() -> Vec<(String, String, Options)> {
+    let mut v = Vec::new();
+    for kind in ["valid", "invalid", "lint", "format"] {
+        for f in fcl_files(kind) {
+            let text = String::from_utf8_lossy(&std::fs::read(&f).expect("read")).into_owned();
+            let opts = Options {
+                dialect: dialect_of(&f),
+                lints: false,
+                limits: limits_of(&text),
+            };
+            v.push((f.display().to_string(), text, opts));
+        }
+    }
+    v
+}
+
+#[test]
+fn every_fixture_reads_the_same_both_ways() {
+    let all = fixtures();
+    assert!(all.len() >= 40, "only {} fixtures", all.len());
+    let mut direct = Vec::new();
+    for (name, text, opts) in &all {
+        match agree(text, opts) {
+            Ok(true) => direct.push(name.clone()),
+            Ok(false) => {}
+            Err(e) => panic!("{name}: {e}"),
+        }
+        // the other tolerant dialect too, where the fixture is tolerant
+        if opts.dialect == Dialect::Tolerant {
+            let fl = Options {
+                dialect: Dialect::Fuzzylite,
+                ..*opts
+            };
+            if let Err(e) = agree(text, &fl) {
+                panic!("{name} (fuzzylite dialect): {e}");
+            }
+        }
+    }
+    // the direct path must actually be taken, or this test compares a path with itself
+    assert!(
+        direct.iter().any(|n| n.contains("iec_tipper")),
+        "direct path read: {direct:?}"
+    );
+    assert!(direct.len() >= 5, "direct path read only {direct:?}");
+}
+
+#[test]
+fn a_generated_rule_base_takes_the_direct_path() {
+    let mut src = String::from(
+        "FUNCTION_BLOCK big\nVAR_INPUT a : REAL; b : REAL; END_VAR\nVAR_OUTPUT y : REAL; END_VAR\n\
+         FUZZIFY a TERM lo := (0, 1) (1, 0); TERM hi := (0, 0) (1, 1); END_FUZZIFY\n\
+         FUZZIFY b TERM lo := (0, 1) (1, 0); TERM hi := (0, 0) (1, 1); END_FUZZIFY\n\
+         DEFUZZIFY y TERM n := (0, 1) (1, 0); TERM p := (0, 0) (1, 1); METHOD : COG; \
+         DEFAULT := 0; RANGE := (0 .. 1); END_DEFUZZIFY\n\
+         RULEBLOCK r AND : MIN; ACT : MIN; ACCU : MAX;\n",
+    );
+    for k in 1..=2000 {
+        let t = ["lo", "hi"];
+        src.push_str(&format!(
+            "RULE {k} : if a is {} and b is {} then y is {};\n",
+            t[k % 2],
+            t[(k / 2) % 2],
+            ["n", "p"][(k / 3) % 2]
+        ));
+    }
+    src.push_str("END_RULEBLOCK\nEND_FUNCTION_BLOCK\n");
+    let opts = Options::default();
+    assert!(agree(&src, &opts).expect("agree"));
+    let e = load_direct(&src, &opts).expect("direct");
+    assert_eq!(e.num_rules(), 2000);
+    // one rule too many for the limit: the limit's error, from the syntax-tree path
+    let tight = Options {
+        limits: Limits {
+            rules: 1999,
+            ..Limits::default()
+        },
+        ..opts
+    };
+    assert!(load_direct(&src, &tight).is_none());
+    assert!(matches!(
+        load_engine(&src, &tight),
+        Err(fcl_parser::Error::LimitExceeded {
+            limit: fcl_parser::Limit::Rules,
+            ..
+        })
+    ));
+}
+
+/// Words and punctuation that make interesting insertions into FCL text.
+const PIECES: &[&str] = &[
+    "RULE 99 : IF x IS t THEN y IS u;",
+    "RULE 1 : IF service IS poor THEN tip IS cheap;",
+    "rule",
+    "RULE",
+    "IF",
+    "THEN",
+    "AND",
+    "OR",
+    "NOT",
+    "IS",
+    "WITH 0.5",
+    "WITH 2",
+    "END_RULEBLOCK",
+    "RULEBLOCK",
+    "OPTIONS",
+    "END_OPTIONS",
+    "(",
+    ")",
+    ";",
+    ",",
+    ":",
+    ":=",
+    "(* c *)",
+    "(*",
+    "// c\n",
+    "# c\n",
+    "\n% c\n",
+    "very",
+    "any",
+    "01",
+    "7",
+    "1_0",
+    "0.5",
+    "é",
+];
+
+#[derive(Debug, Clone)]
+enum Edit {
+    Insert(usize, usize),
+    Delete(usize, usize),
+    Upper(usize),
+    DupLine(usize),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        (any::<usize>(), 0..PIECES.len()).prop_map(|(a, p)| Edit::Insert(a, p)),
+        (any::<usize>(), 1usize..12).prop_map(|(a, n)| Edit::Delete(a, n)),
+        any::<usize>().prop_map(Edit::Upper),
+        any::<usize>().prop_map(Edit::DupLine),
+    ]
+}
+
+fn apply(text: &str, edits: &[Edit]) -> String {
+    let mut s = text.as_bytes().to_vec();
+    for e in edits {
+        let at = |a: usize, s: &[u8]| if s.is_empty() { 0 } else { a % (s.len() + 1) };
+        match *e {
+            Edit::Insert(a, p) => {
+                let a = at(a, &s);
+                let piece = format!(" {} ", PIECES[p]);
+                s.splice(a..a, piece.bytes());
+            }
+            Edit::Delete(a, n) => {
+                let a = at(a, &s);
+                let b = (a + n).min(s.len());
+                s.drain(a..b);
+            }
+            Edit::Upper(a) => {
+                let a = at(a, &s);
+                let b = (a + 6).min(s.len());
+                s[a..b].make_ascii_uppercase();
+            }
+            Edit::DupLine(a) => {
+                let a = at(a, &s);
+                let start = s[..a]
+                    .iter()
+                    .rposition(|&c| c == b'\n')
+                    .map_or(0, |i| i + 1);
+                let end = s[a..]
+                    .iter()
+                    .position(|&c| c == b'\n')
+                    .map_or(s.len(), |i| a + i);
+                let line: Vec<u8> = s[start..end].iter().copied().chain([b'\n']).collect();
+                s.splice(start..start, line);
+            }
+        }
+    }
+    String::from_utf8_lossy(&s).into_owned()
+}
+
+/// A random rule base over a fixed header: the forms the direct path reads and, when
+/// `dirty`, some it leaves to the syntax-tree path (hedges, odd labels, unknown names,
+/// weights out of range, a missing `;`).
+fn rule_base(dirty: bool) -> impl Strategy<Value = String> {
+    let d = u32::from(dirty);
+    let name = prop_oneof![
+        8 => Just("a"),
+        8 => Just("b"),
+        2 => Just("A"),
+        d => Just("y"),
+        d => Just("nosuch")
+    ];
+    let term = prop_oneof![
+        8 => Just("lo"),
+        8 => Just("hi"),
+        2 => Just("HI"),
+        d => Just("very hi"),
+        d => Just("nosuch")
+    ];
+    let leaf = (
+        name,
+        prop_oneof![4 => Just("IS"), 1 => Just("IS NOT"), 1 => Just("")],
+        term,
+    )
+        .prop_map(|(v, is, t)| {
+            if is.is_empty() {
+                v.to_string()
+            } else {
+                format!("{v} {is} {t}")
+            }
+        });
+    let cond = leaf.prop_recursive(4, 24, 4, |inner| {
+        prop_oneof![
+            (
+                inner.clone(),
+                prop_oneof![Just("AND"), Just("OR"), Just("and"), Just("or")],
+                inner.clone()
+            )
+                .prop_map(|(a, op, b)| format!("{a} {op} {b}")),
+            inner.clone().prop_map(|c| format!("({c})")),
+            inner.prop_map(|c| format!("NOT {c}")),
+        ]
+    });
+    let concl = (
+        prop_oneof![8 => Just("y"), 3 => Just("z"), d => Just("a")],
+        prop_oneof![6 => Just("n"), 6 => Just("p"), d => Just("q")],
+    )
+        .prop_map(|(v, t)| format!("{v} IS {t}"));
+    let rule = (
+        prop_oneof![10 => Just(None), d => Just(Some("007")), d => Just(Some("3"))],
+        cond,
+        proptest::collection::vec(concl, 1..3),
+        prop_oneof![Just(", "), Just(" AND ")],
+        prop_oneof![
+            6 => Just(String::new()),
+            2 => (0u32..=10).prop_map(|w| format!(" WITH {}", f64::from(w) / 10.0)),
+            d => Just(" WITH 1.5".to_string())
+        ],
+        prop_oneof![
+            10 => Just(";"),
+            d => Just(""),
+            1 => Just("; (* note *)"),
+            1 => Just("; // note\n")
+        ],
+    );
+    (
+        proptest::collection::vec(rule, 1..8),
+        prop_oneof![Just(""), Just("OR : MAX;\n"), Just("AND : PROD;\n")],
+    )
+        .prop_map(|(rules, tail)| {
+            let rules: Vec<String> = rules
+                .into_iter()
+                .enumerate()
+                .map(|(k, (label, c, cs, sep, w, end))| {
+                    let label = label.map_or((k + 1).to_string(), str::to_string);
+                    format!("RULE {label} : IF {c} THEN {}{w}{end}\n", cs.join(sep))
+                })
+                .collect();
+            let half = rules.len() / 2;
+            format!(
+                "FUNCTION_BLOCK g\nVAR_INPUT a : REAL; b : REAL; END_VAR\n\
+                 VAR_OUTPUT y : REAL; z : REAL; END_VAR\n\
+                 FUZZIFY a TERM lo := (0, 1) (1, 0); TERM hi := (0, 0) (1, 1); END_FUZZIFY\n\
+                 FUZZIFY b TERM lo := (0, 1) (1, 0); TERM hi := (0, 0) (1, 1); END_FUZZIFY\n\
+                 DEFUZZIFY y TERM n := (0, 1) (1, 0); TERM p := (0, 0) (1, 1); METHOD : COG; \
+                 DEFAULT := 0; RANGE := (0 .. 1); END_DEFUZZIFY\n\
+                 DEFUZZIFY z TERM n := 0; TERM p := 1; METHOD : COGS; DEFAULT := 0; END_DEFUZZIFY\n\
+                 RULEBLOCK r\nAND : MIN;\n{}{tail}{}END_RULEBLOCK\nEND_FUNCTION_BLOCK\n",
+                rules[..half].concat(),
+                rules[half..].concat()
+            )
+        })
+}
+
+/// Runs `check` on `cases` random values of `strategy`; returns how many the direct path read.
+fn run<T: std::fmt::Debug>(
+    cases: u32,
+    strategy: impl Strategy<Value = T>,
+    check: impl Fn(T) -> Result<bool, TestCaseError>,
+) -> usize {
+    let direct = std::cell::Cell::new(0);
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        cases,
+        ..ProptestConfig::default()
+    });
+    let result = runner.run(&strategy, |v| {
+        if check(v)? {
+            direct.set(direct.get() + 1);
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    direct.get()
+}
+
+#[test]
+fn mutated_fixtures_read_the_same_both_ways() {
+    let all = fixtures();
+    let n = run(
+        256,
+        (
+            any::<prop::sample::Index>(),
+            proptest::collection::vec(edit(), 1..4),
+        ),
+        |(pick, edits)| {
+            let (_, text, opts) = &all[pick.index(all.len())];
+            agree(&apply(text, &edits), opts)
+        },
+    );
+    // most mutations break a file or move it off the direct path, not all
+    assert!(n >= 3, "the direct path read only {n} of 256 mutated files");
+}
+
+#[test]
+fn random_rule_bases_read_the_same_both_ways() {
+    let clean = run(256, rule_base(false), |src| {
+        agree(&src, &Options::default())
+    });
+    // the clean ones are all direct-path forms, but a random one can still be wrong (a
+    // bare output in a condition is not, a NOT chain deeper than the limit is)
+    assert!(
+        clean >= 200,
+        "the direct path read only {clean} of 256 clean rule bases"
+    );
+    run(256, rule_base(true), |src| agree(&src, &Options::default()));
+}
