@@ -830,15 +830,16 @@ pub(crate) fn defuzzify_direct(
         return None;
     }
     let centroid = o.defuzzifier == Defuzzifier::Centroid;
-    let mut pieces = std::mem::take(&mut s.pieces);
-    let mut sink = Sink::new(&mut pieces, !centroid);
     if let (true, Some(pairs)) = (centroid, &cells.pairs) {
         // The padding term (another output may have used this slot).
         s.src[n] = (0.0, f64::INFINITY);
         let (a, m) = pair_cells(&pairs[c0 as usize..c1 as usize], &s.src[..=n]);
-        sink.area2 += a;
-        sink.moment6 += m;
-    } else if centroid && cells.small {
+        // The sink's centroid of the same sums (no pieces are kept for COG).
+        return (a > 0.0).then(|| (m / (3.0 * a)).clamp(o.lo, o.hi));
+    }
+    let mut pieces = std::mem::take(&mut s.pieces);
+    let mut sink = Sink::new(&mut pieces, !centroid);
+    if centroid && cells.small {
         let range = &cells.cells[c0.min(c1) as usize..c1 as usize];
         small_cells(cells, range, &s.src[..n], &mut sink);
     } else {

@@ -311,6 +311,10 @@ pub(crate) struct FlatRule {
     pub lits: (u32, u32),
     pub weight: f64,
     pub concls: (u32, u32),
+    /// [`Fold::Max`], [`Fold::Sum`] or [`Fold::BSum`] when every conclusion folds that
+    /// way (one test per rule instead of one per conclusion); else [`Fold::List`]: each
+    /// conclusion by its own [`FlatConcl::fold`].
+    pub fold: Fold,
 }
 
 #[derive(Debug, Clone)]
@@ -467,6 +471,8 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
             lits: (l0, flits.len() as u32),
             weight: konst(r.weight),
             concls: (c0, fconcls.len() as u32),
+            // Set once the outputs' plans are known.
+            fold: Fold::List,
         });
         subs.last_mut()?.rules.1 = frules.len() as u32;
     }
@@ -602,6 +608,29 @@ fn spikes_of(terms: &[Mf], accumulation: SNorm, acts: &[TNorm]) -> Option<Box<[S
     (unit || (accumulation == SNorm::Max && acts.len() <= 1)).then(|| out.into_boxed_slice())
 }
 
+/// A [`COutput::spikes`] output (accumulation other than NSUM) in the engine-wide spike
+/// list: evaluation sums its spikes straight from the term degrees.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SpikeOut {
+    pub out: u32,
+    /// Its spikes in [`Inner::spikes`].
+    pub spikes: (u32, u32),
+    /// Every spike has membership 1: its weight is the term degree.
+    pub unit: bool,
+    /// MIN activation for spikes below 1 (else PROD).
+    pub clip: bool,
+    /// Weighted sum (else weighted average).
+    pub sum: bool,
+}
+
+/// A spike of a [`SpikeOut`], with the global index of its term.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GSpike {
+    pub gterm: u32,
+    pub x: f64,
+    pub m: f64,
+}
+
 /// A parameter slot of a term bound to an input variable.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Binding {
@@ -628,6 +657,14 @@ pub(crate) struct Inner {
     pub out_terms: Vec<Mf>,
     pub blocks: Vec<CBlock>,
     pub n_rules: usize,
+    /// The singleton outputs evaluated from the spike list, and that list.
+    pub spike_outs: Box<[SpikeOut]>,
+    pub spikes: Box<[GSpike]>,
+    /// The other outputs, in order.
+    pub others: Box<[u32]>,
+    /// Some evaluation may record activations (an output keeps a list, or a rule is
+    /// fired the general way); otherwise the lists stay empty and need no clearing.
+    pub lists: bool,
     pub bindings: Vec<Binding>,
     /// Weights read from inputs exist (they need clamping each evaluation).
     pub input_index: HashMap<String, usize>,
@@ -1239,6 +1276,17 @@ impl Compiler {
                     c.fold = o.fold;
                     c.accu = o.accumulation;
                 }
+                for r in f.rules.iter_mut() {
+                    let cs = &f.concls[r.concls.0 as usize..r.concls.1 as usize];
+                    r.fold = match cs.first().map(|c| c.fold) {
+                        Some(k @ (Fold::Max | Fold::Sum | Fold::BSum))
+                            if cs.iter().all(|c| c.fold == k) =>
+                        {
+                            k
+                        }
+                        _ => Fold::List,
+                    };
+                }
                 if let Some(g) = &mut b.grid {
                     g.cells = g
                         .table
@@ -1271,7 +1319,36 @@ impl Compiler {
             }
         }
 
+        let lists = outputs.iter().any(|o| o.fold == Fold::List)
+            || blocks
+                .iter()
+                .any(|b| b.flat.as_ref().is_none_or(|(_, rest)| !rest.is_empty()));
+        let (mut spike_outs, mut spikes, mut others) = (Vec::new(), Vec::new(), Vec::new());
+        for (oi, o) in outputs.iter().enumerate() {
+            match &o.spikes {
+                Some(sp) if o.accumulation != SNorm::NormalizedSum => {
+                    let start = spikes.len() as u32;
+                    spikes.extend(sp.iter().map(|s| GSpike {
+                        gterm: (o.term_start + s.term as usize) as u32,
+                        x: s.x,
+                        m: s.m,
+                    }));
+                    spike_outs.push(SpikeOut {
+                        out: oi as u32,
+                        spikes: (start, spikes.len() as u32),
+                        unit: sp.iter().all(|s| s.m == 1.0),
+                        clip: o.spike_clip,
+                        sum: o.defuzzifier == Defuzzifier::WeightedSum,
+                    });
+                }
+                _ => others.push(oi as u32),
+            }
+        }
         let inner = Inner {
+            spike_outs: spike_outs.into_boxed_slice(),
+            spikes: spikes.into_boxed_slice(),
+            others: others.into_boxed_slice(),
+            lists,
             inputs,
             outputs,
             in_terms: self.in_terms,

@@ -2,8 +2,8 @@
 
 use crate::defuzzify::{defuzzify, defuzzify_direct, Act, OutputView, Scratch};
 use crate::engine::{
-    Antecedent, CExpr, CRule, Engine, Flat, Fold, Grid, GridCell, InputId, Lit, OutputId, TermId,
-    Weight, MAX_GRID_DIMS, NO_RULE, NO_TERM,
+    Antecedent, CExpr, CRule, Engine, Flat, FlatConcl, FlatRule, Fold, Grid, GridCell, InputId,
+    Lit, OutputId, TermId, Weight, MAX_GRID_DIMS, NO_RULE, NO_TERM,
 };
 use crate::error::Error;
 use crate::hedge::Hedge;
@@ -131,7 +131,12 @@ impl Evaluator {
         }
         self.load(inputs)?;
         self.run();
-        outputs.copy_from_slice(&self.outputs);
+        if let ([o], [v]) = (&mut *outputs, &self.outputs[..]) {
+            // One output (a controller's torque): no call to memcpy.
+            *o = *v;
+        } else {
+            outputs.copy_from_slice(&self.outputs);
+        }
         Ok(())
     }
 
@@ -365,8 +370,16 @@ impl Evaluator {
 
     fn load(&mut self, inputs: &[f64]) -> Result<(), Error> {
         self.check(inputs)?;
-        self.inputs.copy_from_slice(inputs);
-        self.clamp_inputs();
+        for ((ci, dst), &x) in self
+            .engine
+            .inner
+            .inputs
+            .iter()
+            .zip(&mut self.inputs)
+            .zip(inputs)
+        {
+            *dst = clamp_input(ci, x);
+        }
         Ok(())
     }
 
@@ -392,14 +405,7 @@ impl Evaluator {
 
     fn clamp_inputs(&mut self) {
         for (ci, x) in self.engine.inner.inputs.iter().zip(&mut self.inputs) {
-            if !ci.enabled && !x.is_finite() {
-                // A disabled input is not checked, but it may still feed a term
-                // parameter or a weight: keep NaN out of the engine.
-                *x = 0.0;
-            }
-            if let Some((lo, hi)) = ci.lock {
-                *x = x.clamp(lo, hi);
-            }
+            *x = clamp_input(ci, *x);
         }
     }
 
@@ -427,7 +433,15 @@ impl Evaluator {
             }
         }
 
-        // Fuzzify.
+        self.fuzzify();
+        self.fire();
+        self.defuzzify();
+    }
+
+    /// Input term degrees (and the non-zero ones for rule tables).
+    #[inline(never)]
+    fn fuzzify(&mut self) {
+        let e = &*self.engine.inner;
         for (i, ci) in e.inputs.iter().enumerate() {
             let x = self.inputs[i];
             let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
@@ -446,24 +460,18 @@ impl Evaluator {
                     self.slots[i] = slot;
                     continue;
                 }
+                // The non-zero terms, compacted as they come: each entry is written at
+                // the next free place, which only advances past a non-zero degree.
                 let mut n = 0;
-                for (en, a) in seg.entries(slot).iter().zip(active.iter_mut()) {
+                for en in seg.entries(slot) {
                     let d = en.degree(terms, x);
                     deg[en.term as usize] = d;
-                    *a = (en.term, d);
+                    if let Some(a) = active.get_mut(n) {
+                        *a = (en.term, d);
+                    }
                     n += usize::from(d > 0.0);
                 }
                 self.slots[i] = slot;
-                if n < seg.entries(slot).len() {
-                    // An evaluated term may be 0: keep only the non-zero ones.
-                    let mut k = 0;
-                    for j in 0..seg.entries(slot).len() {
-                        if active[j].1 > 0.0 {
-                            active[k] = active[j];
-                            k += 1;
-                        }
-                    }
-                }
                 self.active_len[i] = n;
                 continue;
             } else if ci.enabled {
@@ -485,11 +493,17 @@ impl Evaluator {
             }
             self.active_len[i] = n;
         }
+    }
 
-        // Rules.
+    /// Rule degrees, and their activations or folded term degrees.
+    #[inline(never)]
+    fn fire(&mut self) {
+        let e = &*self.engine.inner;
         self.out_deg.fill(0.0);
-        for a in &mut self.acts {
-            a.clear();
+        if e.lists {
+            for a in &mut self.acts {
+                a.clear();
+            }
         }
         let ctx = Ctx {
             deg: &self.in_deg,
@@ -601,9 +615,59 @@ impl Evaluator {
                 fire(ri, &b.rules[ri]);
             }
         }
+    }
 
-        // Accumulate and defuzzify.
-        for (oi, o) in e.outputs.iter().enumerate() {
+    /// Accumulated sets and output values.
+    #[inline(never)]
+    fn defuzzify(&mut self) {
+        let e = &*self.engine.inner;
+        // Singleton outputs: weighted sums of the term degrees.
+        for so in e.spike_outs.iter() {
+            let oi = so.out as usize;
+            let o = &e.outputs[oi];
+            if e.lists {
+                // Rules outside the flat form (other antecedents, input weights).
+                let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
+                for a in &self.acts[oi] {
+                    o.fold
+                        .apply(o.accumulation, &mut od[a.term as usize], a.degree);
+                }
+            }
+            let spikes = e
+                .spikes
+                .get(so.spikes.0 as usize..so.spikes.1 as usize)
+                .unwrap_or(&[]);
+            let deg = &self.out_deg;
+            let (mut sw, mut swx) = (0.0, 0.0);
+            // The arithmetic of the general path (`defuzzify::weighted`), spike by spike.
+            if so.unit {
+                for s in spikes {
+                    let w = deg.get(s.gterm as usize).copied().unwrap_or(0.0);
+                    sw += w;
+                    swx += w * s.x;
+                }
+            } else {
+                for s in spikes {
+                    let d = deg.get(s.gterm as usize).copied().unwrap_or(0.0);
+                    let w = if s.m == 1.0 {
+                        d
+                    } else if so.clip {
+                        d.min(s.m)
+                    } else {
+                        d * s.m
+                    };
+                    sw += w;
+                    swx += w * s.x;
+                }
+            }
+            let value = (sw > 0.0).then(|| if so.sum { swx } else { swx / sw });
+            finish(o, &mut self.outputs[oi], &mut self.has_prev[oi], value);
+        }
+
+        // Accumulate and defuzzify the others.
+        for &oi in e.others.iter() {
+            let oi = oi as usize;
+            let o = &e.outputs[oi];
             let acts = &self.acts[oi];
             let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
             if o.fold != Fold::List {
@@ -675,6 +739,24 @@ impl Evaluator {
             };
             finish(o, &mut self.outputs[oi], &mut self.has_prev[oi], value);
         }
+    }
+}
+
+/// An input as the engine uses it: `lock_range` clamping, and 0 for a non-finite value of a
+/// disabled input (not checked, but it may still feed a term parameter or a weight).
+#[inline(always)]
+fn clamp_input(ci: &crate::engine::CInput, x: f64) -> f64 {
+    if ci.enabled && ci.lock.is_none() {
+        return x;
+    }
+    let x = if !ci.enabled && !x.is_finite() {
+        0.0
+    } else {
+        x
+    };
+    match ci.lock {
+        Some((lo, hi)) => x.clamp(lo, hi),
+        None => x,
     }
 }
 
@@ -773,19 +855,64 @@ impl FlatOut<'_> {
         self.rule_deg[self.offset + r.rule as usize] = d;
         self.touched.push(r.rule);
         if d > 0.0 {
-            for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
+            let (act, block, acts) = (self.act, self.block, &mut *self.acts);
+            fold_concls(f, r, d, self.out_deg, |c, w| {
+                acts[c.output as usize].push(Act {
+                    term: c.term,
+                    act,
+                    degree: w,
+                    block,
+                    rule: r.rule,
+                    concl: c.index,
+                });
+            });
+        }
+    }
+}
+
+/// Sends the conclusions of flat rule `r`, fired with degree `d` (after the rule weight),
+/// to their outputs: folded into the term degrees, or to `list` (with the conclusion's
+/// degree) when the output keeps an activation list.
+#[inline(always)]
+fn fold_concls(
+    f: &Flat,
+    r: &FlatRule,
+    d: f64,
+    out_deg: &mut [f64],
+    mut list: impl FnMut(&FlatConcl, f64),
+) {
+    let cs = f
+        .concls
+        .get(r.concls.0 as usize..r.concls.1 as usize)
+        .unwrap_or(&[]);
+    // One test per rule for the usual uniform rules (a rule concluding several outputs
+    // with the same accumulation, as a controller's gain schedule).
+    macro_rules! each {
+        ($c:ident, $o:ident, $w:ident, $e:expr) => {
+            for $c in cs {
+                let $w = d * $c.weight;
+                if let Some($o) = out_deg.get_mut($c.gterm as usize) {
+                    $e
+                }
+            }
+        };
+    }
+    match r.fold {
+        Fold::Max => each!(c, o, w, *o = if w > *o { w } else { *o }),
+        Fold::Sum => each!(c, o, w, *o += w),
+        Fold::BSum => each!(c, o, w, {
+            let t = *o + w;
+            *o = if t < 1.0 { t } else { 1.0 };
+        }),
+        _ => {
+            for c in cs {
                 let w = d * c.weight;
                 if c.fold != Fold::List {
-                    c.fold.apply(c.accu, &mut self.out_deg[c.gterm as usize], w);
+                    if let Some(o) = out_deg.get_mut(c.gterm as usize) {
+                        c.fold.apply(c.accu, o, w);
+                    }
                 } else if w > 0.0 {
-                    self.acts[c.output as usize].push(Act {
-                        term: c.term,
-                        act: self.act,
-                        degree: w,
-                        block: self.block,
-                        rule: r.rule,
-                        concl: c.index,
-                    });
+                    list(c, w);
                 }
             }
         }
@@ -954,21 +1081,16 @@ fn run_flat<const MIN: bool>(
                 d *= r.weight;
                 rule_deg[offset + r.rule as usize] = d;
                 if d > 0.0 {
-                    for c in &f.concls[r.concls.0 as usize..r.concls.1 as usize] {
-                        let w = d * c.weight;
-                        if c.fold != Fold::List {
-                            c.fold.apply(c.accu, &mut out_deg[c.gterm as usize], w);
-                        } else if w > 0.0 {
-                            acts[c.output as usize].push(Act {
-                                term: c.term,
-                                act,
-                                degree: w,
-                                block: block as u32,
-                                rule: r.rule,
-                                concl: c.index,
-                            });
-                        }
-                    }
+                    fold_concls(f, r, d, out_deg, |c, w| {
+                        acts[c.output as usize].push(Act {
+                            term: c.term,
+                            act,
+                            degree: w,
+                            block: block as u32,
+                            rule: r.rule,
+                            concl: c.index,
+                        });
+                    });
                 }
             }
         }

@@ -853,7 +853,13 @@ impl Segments {
     /// The slot of `x`.
     #[inline]
     pub fn slot(&self, x: f64) -> usize {
-        let j = self.xs.partition_point(|&b| b < x);
+        // The number of breakpoints below x: counted without branches when there are few
+        // (a binary search costs more than a pass over a controller's handful).
+        let j = if self.xs.len() <= 16 {
+            self.xs.iter().map(|&b| usize::from(b < x)).sum()
+        } else {
+            self.xs.partition_point(|&b| b < x)
+        };
         if j < self.xs.len() && self.xs[j] == x {
             2 * j + 1
         } else {
