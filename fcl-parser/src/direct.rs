@@ -3,10 +3,12 @@
 //!
 //! A large file is almost all rules (a generated 1 MB file: 16 000 rules, 200 lines of
 //! declarations). In [`crate::load_engine`], the lexer hands every `RULE` keyword to
-//! [`rules`] with the [`Check`] sink, which reads the run of rules that starts there and
-//! returns where it ends; the lexer skips the run, so the token array, the syntax tree and
-//! the limits checks only see the declarations and rule-block heads. Lowering then reads each
-//! run again with a resolving sink ([`crate::lower`]) that pushes the rules into the rule base.
+//! [`scan`], which guesses at a few instructions a byte where the run of rules starting there
+//! ends; the lexer skips the run, so the token array, the syntax tree and the limits checks
+//! only see the declarations and rule-block heads ([`attach`] checks each run stood between
+//! two items of a rule block). Lowering then reads each run exactly with [`read`] and a
+//! resolving sink ([`crate::lower`]) that pushes the rules into the rule base; a wrong guess
+//! makes that read give up.
 //!
 //! This path covers the common forms only: integer labels, `v IS [NOT] t`, bare variables,
 //! `NOT`, parentheses, AND/OR chains up to [`crate::lower::LEFT_FOLD_MAX`] parts,
@@ -73,7 +75,10 @@ pub(crate) struct Word<'s> {
     pub key: u64,
 }
 
-/// Receives a rule in postfix order, names as written; an error gives up.
+/// Receives a rule in postfix order, names as written; an error gives up. It must check the
+/// names: the reader does not check that they are not reserved words or too long, because
+/// a resolving sink finds every name among the declared ones (which passed those checks,
+/// and case does not matter to them) or gives up.
 pub(crate) trait Sink {
     /// `var IS [NOT] term`.
     fn is(&mut self, var: Word<'_>, term: Word<'_>, negated: bool) -> R<()>;
@@ -91,37 +96,41 @@ pub(crate) trait Sink {
     fn finish(&mut self, label: &str, weight: Option<f64>) -> R<()>;
 }
 
-/// Syntax only: finds where a run of rules ends. It does not check that names are not
-/// reserved words or too long: the resolving pass finds every name among the declared
-/// ones (which passed those checks, and case does not matter to them), or gives up.
-pub(crate) struct Check;
-
-impl Sink for Check {
-    fn is(&mut self, _: Word<'_>, _: Word<'_>, _: bool) -> R<()> {
-        Ok(())
-    }
-    fn var(&mut self, _: Word<'_>) -> R<()> {
-        Ok(())
-    }
-    fn not(&mut self) {}
-    fn and(&mut self) {}
-    fn or(&mut self) {}
-    fn conclusion(&mut self, _: Word<'_>, _: Word<'_>) -> R<()> {
-        Ok(())
-    }
-    fn finish(&mut self, _: &str, _: Option<f64>) -> R<()> {
-        Ok(())
+/// Where the run of rules starting at the `RULE` keyword at `start` seems to end, and how
+/// many rules it has: up to the first `;` not followed by another `RULE`, one rule per `;`.
+/// A guess (a `;` in a comment fools it), made at a few instructions a byte: [`read`]
+/// checks it exactly, and gives up where it was wrong.
+pub(crate) fn scan(b: &[u8], start: usize) -> Option<(usize, usize)> {
+    let mut i = start;
+    let mut n = 0;
+    loop {
+        let semi = i + b.get(i..)?.iter().position(|&c| c == b';')?;
+        n += 1;
+        let end = semi + 1;
+        let mut j = end;
+        while j < b.len() && class(b[j]) & SPACE != 0 {
+            j += 1;
+        }
+        let another = b
+            .get(j..j + 4)
+            .is_some_and(|w| w.eq_ignore_ascii_case(b"RULE"))
+            && !b.get(j + 4).is_some_and(|&c| ident_char(c));
+        if !another {
+            return Some((end, n));
+        }
+        i = j + 4;
     }
 }
 
-/// Reads the run of rules starting at the `RULE` keyword at `start`: returns where it ends
-/// (just after the last `;`) and how many rules it has.
-pub(crate) fn rules<S: Sink>(
+/// Reads the rules from the `RULE` keyword at `start` to `end` (just after a `;`), as
+/// [`scan`] found them; returns how many there are.
+pub(crate) fn read<S: Sink>(
     src: &str,
     start: usize,
+    end: usize,
     cfg: &Cfg,
     sink: &mut S,
-) -> R<(usize, usize)> {
+) -> R<usize> {
     let mut p = P {
         b: src.as_bytes(),
         src,
@@ -137,10 +146,11 @@ pub(crate) fn rules<S: Sink>(
         p.expect_kw(Kw::Rule)?;
         p.rule()?;
         n += 1;
-        let end = p.i;
-        // what follows the run is the lexer's business (it knows `%` lines)
-        if p.bump().is_err() || p.t.kw != Kw::Rule {
-            return Ok((end, n));
+        // just after the rule's `;`
+        match p.i.cmp(&end) {
+            std::cmp::Ordering::Less => p.bump()?,
+            std::cmp::Ordering::Equal => return Ok(n),
+            std::cmp::Ordering::Greater => return Err(GiveUp),
         }
     }
 }
@@ -200,11 +210,40 @@ const fn pack(w: &[u8]) -> u64 {
     k
 }
 
-fn keyword(key: u64, len: usize, text: &[u8]) -> Kw {
-    // no keyword or hedge has 5 or 7 letters (`extremely`, 9, is the only longer one)
-    if matches!(len, 5 | 7) || len > 9 {
-        return Kw::None;
+/// The words of [`Kw`], by slot of a perfect hash of their packed lower-case bytes.
+static KEYWORDS: [(u64, Kw); 16] = {
+    let words: [(&[u8], Kw); 12] = [
+        (b"rule", Kw::Rule),
+        (b"if", Kw::If),
+        (b"then", Kw::Then),
+        (b"is", Kw::Is),
+        (b"and", Kw::And),
+        (b"or", Kw::Or),
+        (b"not", Kw::Not),
+        (b"with", Kw::With),
+        (b"very", Kw::Hedge),
+        (b"somewhat", Kw::Hedge),
+        (b"seldom", Kw::Hedge),
+        (b"any", Kw::Hedge),
+    ];
+    let mut t = [(0u64, Kw::None); 16];
+    let mut k = 0;
+    while k < words.len() {
+        let key = pack(words[k].0);
+        // a collision would leave a slot's first word unrecognised (the unit tests read
+        // every keyword)
+        t[slot(key)] = (key, words[k].1);
+        k += 1;
     }
+    t
+};
+
+/// The perfect hash: distinct slots for the 12 words (found by search).
+const fn slot(key: u64) -> usize {
+    (key.wrapping_mul(0xa648_a7dd_0683_9eb9) >> 60) as usize
+}
+
+fn keyword(key: u64, len: usize, text: &[u8]) -> Kw {
     if len > 8 {
         return if text.eq_ignore_ascii_case(b"extremely") {
             Kw::Hedge
@@ -215,29 +254,11 @@ fn keyword(key: u64, len: usize, text: &[u8]) -> Kw {
     // ASCII letters to lower case (digits keep their 0x20 bit; `_` becomes 0x7f, which no
     // keyword has)
     let lower = key | (0x2020_2020_2020_2020u64 >> (8 * (8 - len)));
-    const RULE: u64 = pack(b"rule");
-    const IF: u64 = pack(b"if");
-    const THEN: u64 = pack(b"then");
-    const IS: u64 = pack(b"is");
-    const AND: u64 = pack(b"and");
-    const OR: u64 = pack(b"or");
-    const NOT: u64 = pack(b"not");
-    const WITH: u64 = pack(b"with");
-    const VERY: u64 = pack(b"very");
-    const SOMEWHAT: u64 = pack(b"somewhat");
-    const SELDOM: u64 = pack(b"seldom");
-    const ANY: u64 = pack(b"any");
-    match lower {
-        RULE => Kw::Rule,
-        IF => Kw::If,
-        THEN => Kw::Then,
-        IS => Kw::Is,
-        AND => Kw::And,
-        OR => Kw::Or,
-        NOT => Kw::Not,
-        WITH => Kw::With,
-        VERY | SOMEWHAT | SELDOM | ANY => Kw::Hedge,
-        _ => Kw::None,
+    let (k, kw) = KEYWORDS[slot(lower)];
+    if k == lower {
+        kw
+    } else {
+        Kw::None
     }
 }
 
@@ -299,7 +320,26 @@ impl<'s, S: Sink> P<'s, '_, S> {
     }
 
     /// Skips white space and comments as the lexer does.
+    #[inline]
     fn ws(&mut self) -> R<()> {
+        while class(self.at(self.i)) & SPACE != 0 {
+            self.i += 1;
+        }
+        let comment = match self.at(self.i) {
+            b'(' => self.at(self.i + 1) == b'*',
+            b'/' => matches!(self.at(self.i + 1), b'*' | b'/'),
+            b'#' => true,
+            _ => false,
+        };
+        if comment {
+            return self.comments();
+        }
+        Ok(())
+    }
+
+    /// [`Self::ws`] at what may be a comment.
+    #[cold]
+    fn comments(&mut self) -> R<()> {
         loop {
             let c = self.at(self.i);
             if class(c) & SPACE != 0 {
@@ -343,9 +383,42 @@ impl<'s, S: Sink> P<'s, '_, S> {
     }
 
     /// Reads the next token.
+    #[inline]
     fn bump(&mut self) -> R<()> {
         self.ws()?;
         let s = self.i;
+        // the common token: a word with 8 bytes of text from its start (one load packs it)
+        if let Some(w8) = self.b.get(s..s + 8) {
+            if class(w8[0]) & START != 0 {
+                let mut a = [0u8; 8];
+                a.copy_from_slice(w8);
+                let mut j = s + 1;
+                while self.b.get(j).is_some_and(|&c| ident_char(c)) {
+                    j += 1;
+                }
+                let len = j - s;
+                let key = if len <= 8 {
+                    u64::from_le_bytes(a) & (u64::MAX >> (8 * (8 - len)))
+                } else {
+                    0
+                };
+                self.t = Tok {
+                    k: K::Word,
+                    kw: keyword(key, len, &self.b[s..j]),
+                    s: s as u32,
+                    e: j as u32,
+                    key,
+                };
+                self.i = j;
+                return Ok(());
+            }
+        }
+        self.bump_other(s)
+    }
+
+    /// [`Self::bump`] for the other tokens, at `s`.
+    #[inline(never)]
+    fn bump_other(&mut self, s: usize) -> R<()> {
         let c = self.at(s);
         let mut t = Tok {
             s: s as u32,
@@ -360,15 +433,7 @@ impl<'s, S: Sink> P<'s, '_, S> {
             let len = j - s;
             t.k = K::Word;
             if len <= 8 {
-                // one unaligned load when 8 bytes are there, masked to the word
-                t.key = match self.b.get(s..s + 8) {
-                    Some(w8) => {
-                        let mut a = [0u8; 8];
-                        a.copy_from_slice(w8);
-                        u64::from_le_bytes(a) & (u64::MAX >> (8 * (8 - len)))
-                    }
-                    None => pack(&self.b[s..j]),
-                };
+                t.key = pack(&self.b[s..j]);
             }
             t.kw = keyword(t.key, len, &self.b[s..j]);
             self.i = j;
@@ -701,10 +766,13 @@ mod tests {
         }
     }
 
-    fn read(src: &str) -> R<(usize, usize, String)> {
+    fn trace(src: &str) -> R<(usize, usize, String)> {
         let cfg = Cfg::new(Dialect::Tolerant, &Limits::default()).ok_or(GiveUp)?;
         let mut t = Trace::default();
-        let (end, n) = rules(src, 0, &cfg, &mut t)?;
+        let (end, n) = scan(src.as_bytes(), 0).ok_or(GiveUp)?;
+        if super::read(src, 0, end, &cfg, &mut t)? != n {
+            return Err(GiveUp);
+        }
         Ok((end, n, t.0.join(" ")))
     }
 
@@ -712,7 +780,7 @@ mod tests {
     fn postfix_order_and_the_end_of_a_run() {
         let src = "RULE 1 : IF a IS x AND NOT (b IS NOT y OR c) THEN o IS p, q IS r WITH 0.5;\n\
                    rule 2: if a is x or b is y and c is z then o is p; END_RULEBLOCK";
-        let (end, n, t) = read(src).expect("reads");
+        let (end, n, t) = trace(src).expect("reads");
         assert_eq!(n, 2);
         assert_eq!(&src[end..], " END_RULEBLOCK");
         assert_eq!(
@@ -723,9 +791,37 @@ mod tests {
     }
 
     #[test]
+    fn every_word_of_the_grammar_is_recognised_in_any_case() {
+        for (w, k) in [
+            ("RULE", Kw::Rule),
+            ("if", Kw::If),
+            ("Then", Kw::Then),
+            ("IS", Kw::Is),
+            ("and", Kw::And),
+            ("Or", Kw::Or),
+            ("NOT", Kw::Not),
+            ("with", Kw::With),
+            ("VERY", Kw::Hedge),
+            ("somewhat", Kw::Hedge),
+            ("Seldom", Kw::Hedge),
+            ("any", Kw::Hedge),
+            ("EXTREMELY", Kw::Hedge),
+            ("rules", Kw::None),
+            ("i_s", Kw::None),
+            ("x10", Kw::None),
+            ("nots", Kw::None),
+            ("extremelyy", Kw::None),
+        ] {
+            let b = w.as_bytes();
+            let key = if b.len() <= 8 { pack(b) } else { 0 };
+            assert_eq!(keyword(key, b.len(), b), k, "{w}");
+        }
+    }
+
+    #[test]
     fn comments_inside_rules_are_skipped() {
         let src = "RULE 1 (* a *) : /* b */ IF a IS x // c\n THEN # d\n o IS p;";
-        assert_eq!(read(src).map(|r| r.1), Ok(1));
+        assert_eq!(trace(src).map(|r| r.1), Ok(1));
     }
 
     #[test]
@@ -745,7 +841,7 @@ mod tests {
             "RULE 1 : IF a IS x THEN o IS p WITH 0.5.;",
             "RULE 1 := IF a IS x THEN o IS p;",
         ] {
-            let r = read(src);
+            let r = trace(src);
             assert!(r.is_err(), "{src:?} gave {r:?}");
         }
         let deep = format!(
@@ -753,11 +849,11 @@ mod tests {
             "(".repeat(300),
             ")".repeat(300)
         );
-        assert_eq!(read(&deep), Err(GiveUp));
+        assert_eq!(trace(&deep), Err(GiveUp));
         let long = format!(
             "RULE 1 : IF {} THEN o IS p;",
             vec!["a IS x"; 33].join(" AND ")
         );
-        assert_eq!(read(&long), Err(GiveUp));
+        assert_eq!(trace(&long), Err(GiveUp));
     }
 }

@@ -188,11 +188,9 @@ fn lex_inner(
                 while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
                     i += 1;
                 }
-                if let Some((cfg, regions)) = splice.as_mut() {
+                if let Some((_, regions)) = splice.as_mut() {
                     if b[start..i].eq_ignore_ascii_case(b"RULE") {
-                        let Ok((end, rules)) =
-                            crate::direct::rules(src, start, cfg, &mut crate::direct::Check)
-                        else {
+                        let Some((end, rules)) = crate::direct::scan(b, start) else {
                             return Err(vec![Diagnostic::error(
                                 Span::new(start, i),
                                 "left to the syntax-tree path",

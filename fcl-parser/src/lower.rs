@@ -671,7 +671,7 @@ fn lower_block(
     // rules conclude
     let mut blocks: Vec<RuleBlock> = Vec::new();
     let mut concluded: Vec<Vec<bool>> = Vec::new();
-    let n_rules = fb
+    let n_rules: usize = fb
         .items
         .iter()
         .map(|it| match it {
@@ -681,7 +681,21 @@ fn lower_block(
             _ => 0,
         })
         .sum();
-    cx.rules.reserve(n_rules);
+    // the direct path's runs: about one operator or operand per 10 bytes of rules (5 in a
+    // 66-byte rule of three conditions) and the rule base reserves 4 per rule; reserved
+    // but unused room is address space, not memory touched
+    let run_bytes: usize = direct.map_or(0, |d| {
+        fb.items
+            .iter()
+            .filter_map(|it| match it {
+                FbItem::RuleBlock(rb) => {
+                    Some(d.of(rb.keyword).map(|r| r.end - r.start).sum::<usize>())
+                }
+                _ => None,
+            })
+            .sum()
+    });
+    cx.rules.reserve(n_rules.max(run_bytes / 40));
     let mut block_names: HashMap<String, Span> = HashMap::new();
     let mut cache = ResolveCache::default();
     for item in &fb.items {
@@ -778,21 +792,26 @@ fn lower_block(
             }
         }
         if let Some(d) = direct {
+            let mut labels = Labels::default();
+            let mut ok = true;
             for run in d.of(rb.keyword) {
                 let mut sink = Resolve {
                     cx: &mut cx,
                     concludes: &mut concludes,
-                    numbered: &mut numbered,
+                    labels: &mut labels,
                     cache: &mut cache,
                 };
-                let read = crate::direct::rules(d.src, run.start, &d.cfg, &mut sink);
-                if read != Ok((run.end, run.rules)) {
-                    cx.err(Diagnostic::error(
-                        rb.keyword,
-                        "left to the syntax-tree path",
-                    ));
+                let read = crate::direct::read(d.src, run.start, run.end, &d.cfg, &mut sink);
+                if read != Ok(run.rules) {
+                    ok = false;
                     break;
                 }
+            }
+            if !ok || !labels.distinct(&numbered) {
+                cx.err(Diagnostic::error(
+                    rb.keyword,
+                    "left to the syntax-tree path",
+                ));
             }
         }
         // one operator implies its De Morgan partner; jFuzzyLogic: the last one sets both
@@ -1370,41 +1389,105 @@ fn lower_rule(cx: &mut Cx<'_>, r: &RuleDecl, concludes: &mut [bool]) -> bool {
 struct Resolve<'a, 'b> {
     cx: &'a mut Cx<'b>,
     concludes: &'a mut [bool],
-    /// The block's numeric labels so far.
-    numbered: &'a mut FxMap<u64, Span>,
+    labels: &'a mut Labels,
     cache: &'a mut ResolveCache,
 }
 
-/// Names resolved so far, by packed spelling ([`crate::direct::Word::key`]): a large rule
-/// base repeats a few names, and one `u64` hash is cheaper than lower-casing and hashing
-/// each occurrence.
+/// The numeric labels of a block's runs, checked for duplicates at the end: rule numbers
+/// mostly increase, and then need no set.
 #[derive(Default)]
+struct Labels {
+    seen: Vec<u64>,
+    increasing: bool,
+}
+
+impl Labels {
+    fn push(&mut self, n: u64) {
+        match self.seen.last() {
+            None => self.increasing = true,
+            Some(&last) => self.increasing &= last < n,
+        }
+        self.seen.push(n);
+    }
+
+    /// Whether no label repeats, here or among the syntax tree's labels `others`.
+    fn distinct(&mut self, others: &FxMap<u64, Span>) -> bool {
+        if !self.increasing {
+            self.seen.sort_unstable();
+            if self.seen.windows(2).any(|w| w[0] == w[1]) {
+                return false;
+            }
+        }
+        others.is_empty() || !self.seen.iter().any(|n| others.contains_key(n))
+    }
+}
+
+/// Names resolved so far, by packed spelling ([`crate::direct::Word::key`]): a large rule
+/// base repeats a few names, and a direct-mapped table keyed by one `u64` is cheaper than
+/// lower-casing and hashing each occurrence. A miss (or a name over 8 bytes) takes the
+/// symbol table; a slot holds the last name that mapped to it.
 struct ResolveCache {
-    vars: FxMap<u64, SymKind>,
-    /// (term spelling, variable kind: 0 input / 1 output, variable index) → term index
-    terms: FxMap<(u64, u32, u32), u32>,
+    /// (spelling, 1 + variable index × 2 + is output); 0: empty.
+    vars: Vec<(u64, u32)>,
+    /// (spelling, 1 + variable index × 2 + is output, term index).
+    terms: Vec<(u64, u32, u32)>,
+}
+
+impl Default for ResolveCache {
+    fn default() -> Self {
+        ResolveCache {
+            vars: vec![(0, 0); 1 << VAR_BITS],
+            terms: vec![(0, 0, 0); 1 << TERM_BITS],
+        }
+    }
+}
+
+const VAR_BITS: u32 = 6;
+const TERM_BITS: u32 = 8;
+
+fn slot(key: u64, bits: u32) -> usize {
+    (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - bits)) as usize
 }
 
 use crate::direct::{GiveUp, Word};
 
 impl Resolve<'_, '_> {
-    fn sym(&mut self, w: Word<'_>) -> Result<SymKind, GiveUp> {
+    /// The input (`output` false) or output a name refers to.
+    fn var(&mut self, w: Word<'_>, output: bool) -> Result<usize, GiveUp> {
+        let s = slot(w.key, VAR_BITS);
         if w.key != 0 {
-            if let Some(&k) = self.cache.vars.get(&w.key) {
-                return Ok(k);
+            let (k, tag) = self.cache.vars[s];
+            if k == w.key && tag != 0 {
+                let tag = tag - 1;
+                return if (tag & 1 == 1) == output {
+                    Ok((tag >> 1) as usize)
+                } else {
+                    Err(GiveUp)
+                };
             }
         }
-        let k = with_lower(w.text, |k| self.cx.syms.get(k).map(|s| s.kind)).ok_or(GiveUp)?;
+        let (i, is_output) = match with_lower(w.text, |k| self.cx.syms.get(k).map(|s| s.kind)) {
+            Some(SymKind::Input(i)) => (i, false),
+            Some(SymKind::Output(i)) => (i, true),
+            _ => return Err(GiveUp),
+        };
         if w.key != 0 {
-            self.cache.vars.insert(w.key, k);
+            let tag = u32::try_from(i).map_err(|_| GiveUp)?;
+            self.cache.vars[s] = (w.key, 1 + (tag << 1 | u32::from(is_output)));
         }
-        Ok(k)
+        if is_output == output {
+            Ok(i)
+        } else {
+            Err(GiveUp)
+        }
     }
 
     fn term(&mut self, output: bool, var: usize, w: Word<'_>) -> Result<usize, GiveUp> {
-        let key = (w.key, u32::from(output), var as u32);
+        let owner = 1 + ((var as u32) << 1 | u32::from(output));
+        let s = slot(w.key ^ u64::from(owner).rotate_left(32), TERM_BITS);
         if w.key != 0 {
-            if let Some(&t) = self.cache.terms.get(&key) {
+            let (k, o, t) = self.cache.terms[s];
+            if k == w.key && o == owner {
                 return Ok(t as usize);
             }
         }
@@ -1418,7 +1501,7 @@ impl Resolve<'_, '_> {
             .and_then(|ts| ts.iter().position(|d| d.eq_ignore_ascii_case(w.text)))
             .ok_or(GiveUp)?;
         if w.key != 0 {
-            self.cache.terms.insert(key, t as u32);
+            self.cache.terms[s] = (w.key, owner, u32::try_from(t).map_err(|_| GiveUp)?);
         }
         Ok(t)
     }
@@ -1426,17 +1509,13 @@ impl Resolve<'_, '_> {
 
 impl crate::direct::Sink for Resolve<'_, '_> {
     fn is(&mut self, var: Word<'_>, term: Word<'_>, negated: bool) -> Result<(), GiveUp> {
-        let SymKind::Input(i) = self.sym(var)? else {
-            return Err(GiveUp);
-        };
+        let i = Resolve::var(self, var, false)?;
         let t = self.term(false, i, term)?;
         self.cx.rules.is(i, t, &[], negated);
         Ok(())
     }
     fn var(&mut self, var: Word<'_>) -> Result<(), GiveUp> {
-        let SymKind::Input(i) = self.sym(var)? else {
-            return Err(GiveUp);
-        };
+        let i = Resolve::var(self, var, false)?;
         self.cx.rules.var(i);
         Ok(())
     }
@@ -1450,9 +1529,7 @@ impl crate::direct::Sink for Resolve<'_, '_> {
         self.cx.rules.or();
     }
     fn conclusion(&mut self, var: Word<'_>, term: Word<'_>) -> Result<(), GiveUp> {
-        let SymKind::Output(o) = self.sym(var)? else {
-            return Err(GiveUp);
-        };
+        let o = Resolve::var(self, var, true)?;
         let t = self.term(true, o, term)?;
         self.cx
             .rules
@@ -1463,10 +1540,7 @@ impl crate::direct::Sink for Resolve<'_, '_> {
         Ok(())
     }
     fn finish(&mut self, label: &str, weight: Option<f64>) -> Result<(), GiveUp> {
-        let n = canonical_number(label).ok_or(GiveUp)?;
-        if self.numbered.insert(n, Span::default()).is_some() {
-            return Err(GiveUp);
-        }
+        self.labels.push(canonical_number(label).ok_or(GiveUp)?);
         self.cx
             .rules
             .finish_rule(Some(label), ResolvedParam::Value(weight.unwrap_or(1.0)))

@@ -159,6 +159,20 @@ fn a_generated_rule_base_takes_the_direct_path() {
     ));
 }
 
+#[test]
+fn a_semicolon_in_a_comment_inside_a_rule_is_read_the_other_way() {
+    let src = "FUNCTION_BLOCK f\nVAR_INPUT a : REAL; END_VAR\nVAR_OUTPUT y : REAL; END_VAR\n\
+               FUZZIFY a TERM lo := (0, 1) (1, 0); END_FUZZIFY\n\
+               DEFUZZIFY y TERM n := 0; METHOD : COGS; DEFAULT := 0; END_DEFUZZIFY\n\
+               RULEBLOCK r\nRULE 1 : IF a (* ; *) IS lo THEN y IS n;\n\
+               RULE 2 : IF a IS lo THEN y IS n;\nEND_RULEBLOCK\nEND_FUNCTION_BLOCK\n";
+    let opts = Options::default();
+    // the quick scan for the end of the rules stops in the comment; the exact read gives up
+    assert!(load_direct(src, &opts).is_none());
+    assert!(!agree(src, &opts).expect("agree"));
+    assert_eq!(load_engine(src, &opts).map(|e| e.num_rules()).ok(), Some(2));
+}
+
 /// Words and punctuation that make interesting insertions into FCL text.
 const PIECES: &[&str] = &[
     "RULE 99 : IF x IS t THEN y IS u;",
