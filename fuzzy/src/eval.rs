@@ -439,7 +439,7 @@ impl Evaluator {
     }
 
     /// Input term degrees (and the non-zero ones for rule tables).
-    #[inline(never)]
+    #[inline(always)]
     fn fuzzify(&mut self) {
         let e = &*self.engine.inner;
         for (i, ci) in e.inputs.iter().enumerate() {
@@ -448,11 +448,15 @@ impl Evaluator {
             let deg = &mut self.in_deg[ci.term_start..ci.term_start + ci.n_terms];
             let active = &mut self.active[ci.term_start..ci.term_start + ci.n_terms];
             if let Some(seg) = &ci.seg {
-                // Only the terms of the previous slot can be non-zero.
-                for en in seg.entries(self.slots[i]) {
-                    deg[en.term as usize] = 0.0;
-                }
                 let slot = seg.slot(x);
+                let prev = self.slots[i];
+                if prev != slot {
+                    // Only the terms of the previous slot can be non-zero (in the same
+                    // slot, the same terms are written again below).
+                    for en in seg.entries(prev) {
+                        deg[en.term as usize] = 0.0;
+                    }
+                }
                 if !self.tables {
                     for en in seg.entries(slot) {
                         deg[en.term as usize] = en.degree(terms, x);
@@ -496,7 +500,7 @@ impl Evaluator {
     }
 
     /// Rule degrees, and their activations or folded term degrees.
-    #[inline(never)]
+    #[inline(always)]
     fn fire(&mut self) {
         let e = &*self.engine.inner;
         self.out_deg.fill(0.0);
@@ -618,7 +622,7 @@ impl Evaluator {
     }
 
     /// Accumulated sets and output values.
-    #[inline(never)]
+    #[inline(always)]
     fn defuzzify(&mut self) {
         let e = &*self.engine.inner;
         // Singleton outputs: weighted sums of the term degrees.
