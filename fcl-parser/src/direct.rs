@@ -104,7 +104,7 @@ pub(crate) fn scan(b: &[u8], start: usize) -> Option<(usize, usize)> {
     let mut i = start;
     let mut n = 0;
     loop {
-        let semi = i + b.get(i..)?.iter().position(|&c| c == b';')?;
+        let semi = find_semi(b, i)?;
         n += 1;
         let end = semi + 1;
         let mut j = end;
@@ -120,6 +120,25 @@ pub(crate) fn scan(b: &[u8], start: usize) -> Option<(usize, usize)> {
         }
         i = j + 4;
     }
+}
+
+/// The first `;` at or after `i`, eight bytes at a time.
+fn find_semi(b: &[u8], mut i: usize) -> Option<usize> {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    while let Some(chunk) = b.get(i..i + 8) {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(chunk);
+        // a zero byte of `x` is a `;` of the chunk (the classic has-zero-byte test; its
+        // lowest flagged byte is exact)
+        let x = u64::from_le_bytes(a) ^ (ONES * u64::from(b';'));
+        let found = x.wrapping_sub(ONES) & !x & HIGH;
+        if found != 0 {
+            return Some(i + (found.trailing_zeros() / 8) as usize);
+        }
+        i += 8;
+    }
+    b.get(i..)?.iter().position(|&c| c == b';').map(|k| i + k)
 }
 
 /// Reads the rules from the `RULE` keyword at `start` to `end` (just after a `;`), as
@@ -816,6 +835,25 @@ mod tests {
             let key = if b.len() <= 8 { pack(b) } else { 0 };
             assert_eq!(keyword(key, b.len(), b), k, "{w}");
         }
+    }
+
+    #[test]
+    fn semicolons_are_found_at_every_offset() {
+        for len in 0..40 {
+            for at in 0..len {
+                let mut b = vec![b'x'; len];
+                b[at] = b';';
+                // bytes just above and below `;` must not match
+                if at + 1 < len {
+                    b[at + 1] = b';' + 1;
+                }
+                for from in 0..=len {
+                    let want = (from <= at).then_some(at);
+                    assert_eq!(find_semi(&b, from), want, "len {len} at {at} from {from}");
+                }
+            }
+        }
+        assert_eq!(find_semi(b"\x3a\xbb;", 0), Some(2));
     }
 
     #[test]
