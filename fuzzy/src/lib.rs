@@ -77,7 +77,12 @@
 //! tables (one term of each of the same inputs per rule, AND = MIN or PROD) enumerate
 //! the combinations of non-zero terms instead of visiting every rule, so their cost grows
 //! with the rules that fire. COG of MAX-accumulated outputs visits only the cells spanned
-//! by active terms, in closed form per cell. [`Engine::new_general`] builds the same
+//! by active terms, in closed form per cell. Singleton outputs (COGS, weighted sum) whose
+//! spikes' values follow from the per-term degrees (membership 1 and MIN or PROD
+//! activation under any accumulation, or MAX with one activation operator) have rules
+//! fold their degrees straight into the term degrees with the output's accumulation, and
+//! the weighted average sums those, with no activation list; a rule concluding several
+//! outputs computes its degree once. [`Engine::new_general`] builds the same
 //! engine without these paths: the reference the tests hold them to.
 //! `fuzzy::samples` holds the benchmark engines.
 

@@ -83,7 +83,7 @@ struct Case {
 fn engine(seed: u64) -> Case {
     let r = &mut Rng(seed);
     let n_in = 1 + r.below(3);
-    let n_out = 1 + r.below(2);
+    let n_out = 1 + r.below(3);
     let mut def = EngineDef::new("random");
     let mut specials = vec![0.0, -1.0, 1.0];
     let mut in_terms = Vec::new();
@@ -246,8 +246,11 @@ fn engine(seed: u64) -> Case {
         if r.chance(0.2) {
             rule = rule.with_weight(r.unit());
         }
-        if n_out > 1 && r.chance(0.3) {
-            rule = rule.then("out1", format!("t{}", r.below(out_terms[1])));
+        // Rules concluding several outputs (a gain schedule concludes all of them).
+        for (p, t) in out_terms.iter().enumerate().skip(1) {
+            if r.chance(0.3) {
+                rule = rule.then(format!("out{p}"), format!("t{}", r.below(*t)));
+            }
         }
         if r.chance(0.15) {
             // A second subconclusion on the same output.
@@ -414,6 +417,104 @@ fn sample_engines_agree_on_a_sweep() {
             }
             assert_eq!(ef.rule_degrees(0), es.rule_degrees(0));
         }
+    }
+}
+
+/// A gain schedule like the biped's HLC: one input whose three terms form a partition,
+/// three rules each concluding six singleton outputs (two terms, or one), for every
+/// accumulation; the fast path must give the general path's results on a sweep that hits
+/// every breakpoint, and where no rule fires (outside the partition's support) the DEFAULT.
+#[test]
+fn gain_schedule_agrees_on_a_sweep() {
+    for accu in [
+        SNorm::BoundedSum,
+        SNorm::Max,
+        SNorm::UnboundedSum,
+        SNorm::NormalizedSum,
+        SNorm::ProbabilisticSum,
+    ] {
+        let mut def = EngineDef::new("schedule").input(
+            InputVariable::new("u", 0.0, 1.0)
+                .term(
+                    "zero",
+                    Shape::points(&[(0.25, 0.0), (0.5, 1.0), (0.75, 0.0)]),
+                )
+                .term(
+                    "ankle",
+                    Shape::points(&[(0.0, 0.0), (0.25, 1.0), (0.5, 0.0), (0.75, 1.0), (1.0, 0.0)]),
+                )
+                .term(
+                    "hip",
+                    // Zero just outside [0, 1] (points continue flat): nothing fires there.
+                    Shape::points(&[
+                        (-0.01, 0.0),
+                        (0.0, 1.0),
+                        (0.25, 0.0),
+                        (0.75, 0.0),
+                        (1.0, 1.0),
+                        (1.01, 0.0),
+                    ]),
+                ),
+        );
+        let concl = |rule: usize, k: usize| {
+            // Gains 1 and 2 = mu: the ankle strategy raises K1 and K6, the hip K3 and K4.
+            let mu = matches!((rule, k), (1, 1) | (1, 6) | (2, 3) | (2, 4));
+            if mu {
+                "mu"
+            } else {
+                "one"
+            }
+        };
+        for k in 1..=6 {
+            let mut v = OutputVariable::new(format!("K{k}"), 0.0, 3.0)
+                .term("one", Shape::singleton(1.0))
+                .defuzzifier(Defuzzifier::WeightedAverage)
+                .accumulate(accu)
+                .default_value(1.0);
+            if k != 2 && k != 5 {
+                v = v.term("mu", Shape::singleton(2.0));
+            }
+            def = def.output(v);
+        }
+        let mut block = RuleBlock::new("strategy");
+        for (rule, term) in ["zero", "ankle", "hip"].into_iter().enumerate() {
+            let mut r = Rule::new(Expr::is("u", term), "K1", concl(rule, 1));
+            for k in 2..=6 {
+                r = r.then(format!("K{k}"), concl(rule, k));
+            }
+            block = block.rule(r);
+        }
+        let def = def.rule_block(block);
+        let fast = Engine::new(def.clone()).unwrap();
+        let slow = Engine::new_general(def).unwrap();
+        let (mut ef, mut es) = (fast.evaluator(), slow.evaluator());
+        let (mut yf, mut ys) = ([0.0; 6], [0.0; 6]);
+        let mut defaults = 0;
+        for k in 0..=96 {
+            // Steps of 1/64 hit the breakpoints; the ends lie outside the support.
+            let u = -0.25 + 1.5 * k as f64 / 96.0;
+            ef.evaluate(&[u], &mut yf).unwrap();
+            es.evaluate(&[u], &mut ys).unwrap();
+            for (a, b) in yf.iter().zip(&ys) {
+                assert!((a - b).abs() <= 1e-15, "{accu:?} at {u}: {yf:?} vs {ys:?}");
+            }
+            if ef.fired_rules().count() == 0 {
+                assert_eq!(yf, [1.0; 6], "{accu:?} at {u}: DEFAULT");
+                defaults += 1;
+            }
+            assert_eq!(
+                ef.fired_rules().collect::<Vec<_>>(),
+                es.fired_rules().collect::<Vec<_>>()
+            );
+            for o in 0..6 {
+                assert_eq!(
+                    ef.output_term_degrees(OutputId(o)),
+                    es.output_term_degrees(OutputId(o)),
+                    "{accu:?} at {u}"
+                );
+            }
+        }
+        assert!(defaults > 0, "the sweep must leave the support");
     }
 }
 
