@@ -1423,30 +1423,54 @@ impl Labels {
 }
 
 /// Names resolved so far, by packed spelling ([`crate::direct::Word::key`]): a large rule
-/// base repeats a few names, and a direct-mapped table keyed by one `u64` is cheaper than
-/// lower-casing and hashing each occurrence. A miss (or a name over 8 bytes) takes the
-/// symbol table; a slot holds the last name that mapped to it.
+/// base repeats a few names, and an open-addressing table keyed by one `u64` is cheaper than
+/// lower-casing and hashing each occurrence. Names over 8 bytes, and names once the table is
+/// half full, take the symbol table every time.
 struct ResolveCache {
-    /// (spelling, 1 + variable index × 2 + is output); 0: empty.
-    vars: Vec<(u64, u32)>,
-    /// (spelling, 1 + variable index × 2 + is output, term index).
-    terms: Vec<(u64, u32, u32)>,
+    /// (spelling, owner, value); spelling 0 is an empty slot. Variables: owner
+    /// [`VAR_OWNER`], value 1 + index × 2 + is output. Terms: owner 1 + variable index × 2 +
+    /// is output, value the term index.
+    slots: Vec<(u64, u32, u32)>,
+    len: usize,
 }
+
+const VAR_OWNER: u32 = 0;
 
 impl Default for ResolveCache {
     fn default() -> Self {
         ResolveCache {
-            vars: vec![(0, 0); 1 << VAR_BITS],
-            terms: vec![(0, 0, 0); 1 << TERM_BITS],
+            slots: vec![(0, 0, 0); 1 << 10],
+            len: 0,
         }
     }
 }
 
-const VAR_BITS: u32 = 6;
-const TERM_BITS: u32 = 8;
+impl ResolveCache {
+    /// The value stored for (`key`, `owner`), or the free slot to store it in.
+    fn find(&self, key: u64, owner: u32) -> Result<u32, usize> {
+        let mask = self.slots.len() - 1;
+        let mut s = ((key ^ u64::from(owner) << 40).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 54)
+            as usize
+            & mask;
+        loop {
+            let (k, o, v) = self.slots[s];
+            if k == key && o == owner {
+                return Ok(v);
+            }
+            if k == 0 {
+                return Err(s);
+            }
+            s = (s + 1) & mask;
+        }
+    }
 
-fn slot(key: u64, bits: u32) -> usize {
-    (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - bits)) as usize
+    fn insert(&mut self, slot: usize, key: u64, owner: u32, value: u32) {
+        // at most half full, so that probe sequences stay short and always end
+        if key != 0 && 2 * (self.len + 1) <= self.slots.len() {
+            self.slots[slot] = (key, owner, value);
+            self.len += 1;
+        }
+    }
 }
 
 use crate::direct::{GiveUp, Word};
@@ -1454,26 +1478,34 @@ use crate::direct::{GiveUp, Word};
 impl Resolve<'_, '_> {
     /// The input (`output` false) or output a name refers to.
     fn var(&mut self, w: Word<'_>, output: bool) -> Result<usize, GiveUp> {
-        let s = slot(w.key, VAR_BITS);
-        if w.key != 0 {
-            let (k, tag) = self.cache.vars[s];
-            if k == w.key && tag != 0 {
-                let tag = tag - 1;
-                return if (tag & 1 == 1) == output {
-                    Ok((tag >> 1) as usize)
-                } else {
-                    Err(GiveUp)
-                };
+        let free = if w.key != 0 {
+            match self.cache.find(w.key, VAR_OWNER) {
+                Ok(tag) => {
+                    let tag = tag - 1;
+                    return if (tag & 1 == 1) == output {
+                        Ok((tag >> 1) as usize)
+                    } else {
+                        Err(GiveUp)
+                    };
+                }
+                Err(free) => Some(free),
             }
-        }
+        } else {
+            None
+        };
         let (i, is_output) = match with_lower(w.text, |k| self.cx.syms.get(k).map(|s| s.kind)) {
             Some(SymKind::Input(i)) => (i, false),
             Some(SymKind::Output(i)) => (i, true),
             _ => return Err(GiveUp),
         };
-        if w.key != 0 {
+        if let Some(free) = free {
             let tag = u32::try_from(i).map_err(|_| GiveUp)?;
-            self.cache.vars[s] = (w.key, 1 + (tag << 1 | u32::from(is_output)));
+            self.cache.insert(
+                free,
+                w.key,
+                VAR_OWNER,
+                1 + (tag << 1 | u32::from(is_output)),
+            );
         }
         if is_output == output {
             Ok(i)
@@ -1483,14 +1515,15 @@ impl Resolve<'_, '_> {
     }
 
     fn term(&mut self, output: bool, var: usize, w: Word<'_>) -> Result<usize, GiveUp> {
-        let owner = 1 + ((var as u32) << 1 | u32::from(output));
-        let s = slot(w.key ^ u64::from(owner).rotate_left(32), TERM_BITS);
-        if w.key != 0 {
-            let (k, o, t) = self.cache.terms[s];
-            if k == w.key && o == owner {
-                return Ok(t as usize);
+        let owner = 1 + (u32::try_from(var).map_err(|_| GiveUp)? << 1 | u32::from(output));
+        let free = if w.key != 0 {
+            match self.cache.find(w.key, owner) {
+                Ok(t) => return Ok(t as usize),
+                Err(free) => Some(free),
             }
-        }
+        } else {
+            None
+        };
         let terms = if output {
             &self.cx.out_terms
         } else {
@@ -1500,8 +1533,9 @@ impl Resolve<'_, '_> {
             .get(var)
             .and_then(|ts| ts.iter().position(|d| d.eq_ignore_ascii_case(w.text)))
             .ok_or(GiveUp)?;
-        if w.key != 0 {
-            self.cache.terms[s] = (w.key, owner, u32::try_from(t).map_err(|_| GiveUp)?);
+        if let Some(free) = free {
+            self.cache
+                .insert(free, w.key, owner, u32::try_from(t).map_err(|_| GiveUp)?);
         }
         Ok(t)
     }
