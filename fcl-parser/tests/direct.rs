@@ -160,6 +160,60 @@ fn a_generated_rule_base_takes_the_direct_path() {
 }
 
 #[test]
+fn many_names_and_long_names_resolve_the_same_both_ways() {
+    // more distinct (variable, term) spellings than the direct path's name cache holds, and
+    // names over 8 bytes, which it never caches
+    let n = 300;
+    let mut src = String::from("FUNCTION_BLOCK many\nVAR_INPUT\n");
+    for i in 0..n {
+        src.push_str(&format!("v{i} : REAL; a_long_input_{i} : REAL;\n"));
+    }
+    src.push_str("END_VAR\nVAR_OUTPUT y : REAL; END_VAR\n");
+    // the terms in a different order for each variable: a term index that leaked from one
+    // variable to another would be a different term
+    let decl = ["lo", "mid", "a_long_term_name"];
+    for i in 0..n {
+        for (j, v) in [format!("v{i}"), format!("a_long_input_{i}")]
+            .iter()
+            .enumerate()
+        {
+            src.push_str(&format!("FUZZIFY {v}"));
+            for t in 0..3 {
+                let name = decl[(i + j + t) % 3];
+                src.push_str(&format!(
+                    " TERM {name} := (0, {}) (1, {});",
+                    t % 2,
+                    1 - t % 2
+                ));
+            }
+            src.push_str(" END_FUZZIFY\n");
+        }
+    }
+    src.push_str(
+        "DEFUZZIFY y TERM n := 0; TERM p := 1; METHOD : COGS; DEFAULT := 0; END_DEFUZZIFY\n",
+    );
+    src.push_str("RULEBLOCK r AND : MIN;\n");
+    let terms = ["lo", "mid", "a_long_term_name", "LO"];
+    for k in 0..3 * n {
+        src.push_str(&format!(
+            "RULE {} : IF v{} IS {} AND a_long_input_{} IS {} THEN y IS {};\n",
+            k + 1,
+            k % n,
+            terms[k % 4],
+            (k * 7) % n,
+            terms[(k / 4) % 4],
+            ["n", "p"][k % 2]
+        ));
+    }
+    src.push_str("END_RULEBLOCK\nEND_FUNCTION_BLOCK\n");
+    let opts = Options::default();
+    assert!(
+        agree(&src, &opts).expect("agree"),
+        "the direct path gave up"
+    );
+}
+
+#[test]
 fn a_semicolon_in_a_comment_inside_a_rule_is_read_the_other_way() {
     let src = "FUNCTION_BLOCK f\nVAR_INPUT a : REAL; END_VAR\nVAR_OUTPUT y : REAL; END_VAR\n\
                FUZZIFY a TERM lo := (0, 1) (1, 0); END_FUZZIFY\n\
