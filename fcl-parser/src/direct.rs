@@ -299,6 +299,8 @@ const START: u8 = 1;
 const IDENT: u8 = 2;
 const DIGIT: u8 = 4;
 const SPACE: u8 = 8;
+/// `(`, `/`, `#`: may open a comment.
+const OPENER: u8 = 16;
 
 static CLASS: [u8; 256] = {
     let mut t = [0u8; 256];
@@ -311,6 +313,8 @@ static CLASS: [u8; 256] = {
             IDENT | DIGIT
         } else if matches!(b, b' ' | b'\t' | b'\r' | b'\n' | 0x0c) {
             SPACE
+        } else if matches!(b, b'(' | b'/' | b'#') {
+            OPENER
         } else {
             0
         };
@@ -341,19 +345,16 @@ impl<'s, S: Sink> P<'s, '_, S> {
     /// Skips white space and comments as the lexer does.
     #[inline]
     fn ws(&mut self) -> R<()> {
-        while class(self.at(self.i)) & SPACE != 0 {
-            self.i += 1;
+        loop {
+            let c = class(self.at(self.i));
+            if c & SPACE != 0 {
+                self.i += 1;
+            } else if c & OPENER != 0 {
+                return self.comments();
+            } else {
+                return Ok(());
+            }
         }
-        let comment = match self.at(self.i) {
-            b'(' => self.at(self.i + 1) == b'*',
-            b'/' => matches!(self.at(self.i + 1), b'*' | b'/'),
-            b'#' => true,
-            _ => false,
-        };
-        if comment {
-            return self.comments();
-        }
-        Ok(())
     }
 
     /// [`Self::ws`] at what may be a comment.
