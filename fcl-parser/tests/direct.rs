@@ -7,7 +7,7 @@ use fcl_parser::{load_direct, load_engine, load_str, Dialect, Limits, Options};
 use proptest::prelude::*;
 
 mod common;
-use common::{dialect_of, fcl_files};
+use common::{dialect_of, fcl_files, limits_of};
 
 /// What a path made of a text: the first block's definition, or the error.
 fn reference(src: &str, opts: &Options) -> Result<fuzzy::EngineDef, String> {
@@ -42,35 +42,6 @@ fn agree(src: &str, opts: &Options) -> Result<bool, TestCaseError> {
     }
 }
 
-/// `// limits: FIELD = N` on the first line lowers one limit (as in the fixture tests).
-fn limits_of(text: &str) -> Limits {
-    let mut l = Limits::default();
-    let Some((field, value)) = text
-        .lines()
-        .next()
-        .and_then(|t| t.strip_prefix("// limits:"))
-        .and_then(|r| r.split_once('='))
-    else {
-        return l;
-    };
-    let value: usize = value.trim().parse().expect("a number");
-    let slot = match field.trim() {
-        "identifier_length" => &mut l.identifier_length,
-        "inputs" => &mut l.inputs,
-        "outputs" => &mut l.outputs,
-        "terms" => &mut l.terms,
-        "points" => &mut l.points,
-        "rules" => &mut l.rules,
-        "rule_blocks" => &mut l.rule_blocks,
-        "subconditions" => &mut l.subconditions,
-        "subconclusions" => &mut l.subconclusions,
-        "nesting_depth" => &mut l.nesting_depth,
-        other => panic!("unknown limit `{other}`"),
-    };
-    *slot = value;
-    l
-}
-
 fn fixtures() -> Vec<(String, String, Options)> {
     let mut v = Vec::new();
     for kind in ["valid", "invalid", "lint", "format"] {
@@ -79,7 +50,7 @@ fn fixtures() -> Vec<(String, String, Options)> {
             let opts = Options {
                 dialect: dialect_of(&f),
                 lints: false,
-                limits: limits_of(&text),
+                limits: limits_of(&text).0,
             };
             v.push((f.display().to_string(), text, opts));
         }

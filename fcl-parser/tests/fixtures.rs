@@ -19,10 +19,10 @@
 use std::path::Path;
 
 use fcl_parser::diagnostic::{render, Style};
-use fcl_parser::{Dialect, Limits, Options};
+use fcl_parser::{Dialect, Options};
 
 mod common;
-use common::{dialect_of, fcl_files};
+use common::{dialect_of, fcl_files, limits_of};
 
 fn bless() -> bool {
     std::env::var_os("BLESS").is_some()
@@ -84,36 +84,6 @@ fn invalid_fixtures_render_expected_diagnostics() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-/// The limits a fixture asks for with a `// limits: FIELD = N` first line (the default
-/// limits otherwise), and the field it lowers.
-fn limits_of(text: &str) -> (Limits, Option<String>) {
-    let mut l = Limits::default();
-    let Some(rest) = text
-        .lines()
-        .next()
-        .and_then(|t| t.strip_prefix("// limits:"))
-    else {
-        return (l, None);
-    };
-    let (field, value) = rest.split_once('=').expect("`// limits: FIELD = N`");
-    let (field, value) = (field.trim(), value.trim().parse().expect("a number"));
-    let slot = match field {
-        "identifier_length" => &mut l.identifier_length,
-        "inputs" => &mut l.inputs,
-        "outputs" => &mut l.outputs,
-        "terms" => &mut l.terms,
-        "points" => &mut l.points,
-        "rules" => &mut l.rules,
-        "rule_blocks" => &mut l.rule_blocks,
-        "subconditions" => &mut l.subconditions,
-        "subconclusions" => &mut l.subconclusions,
-        "nesting_depth" => &mut l.nesting_depth,
-        other => panic!("unknown limit `{other}`"),
-    };
-    *slot = value;
-    (l, Some(field.to_string()))
 }
 
 #[test]

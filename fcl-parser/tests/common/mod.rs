@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use fcl_parser::Dialect;
+use fcl_parser::{Dialect, Limits};
 
 /// `tests/fixtures/<kind>`.
 pub fn dir(kind: &str) -> PathBuf {
@@ -36,4 +36,34 @@ pub fn dialect_of(p: &Path) -> Dialect {
     } else {
         Dialect::Tolerant
     }
+}
+
+/// The limits a fixture's first line `// limits: FIELD = N` asks for (the default limits
+/// otherwise), and the field it lowers.
+pub fn limits_of(text: &str) -> (Limits, Option<String>) {
+    let mut l = Limits::default();
+    let Some(rest) = text
+        .lines()
+        .next()
+        .and_then(|t| t.strip_prefix("// limits:"))
+    else {
+        return (l, None);
+    };
+    let (field, value) = rest.split_once('=').expect("`// limits: FIELD = N`");
+    let (field, value) = (field.trim(), value.trim().parse().expect("a number"));
+    let slot = match field {
+        "identifier_length" => &mut l.identifier_length,
+        "inputs" => &mut l.inputs,
+        "outputs" => &mut l.outputs,
+        "terms" => &mut l.terms,
+        "points" => &mut l.points,
+        "rules" => &mut l.rules,
+        "rule_blocks" => &mut l.rule_blocks,
+        "subconditions" => &mut l.subconditions,
+        "subconclusions" => &mut l.subconclusions,
+        "nesting_depth" => &mut l.nesting_depth,
+        other => panic!("unknown limit `{other}`"),
+    };
+    *slot = value;
+    (l, Some(field.to_string()))
 }
