@@ -420,19 +420,14 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
         concls: Box::new([]),
     };
     let n = keyed.len();
-    let (mut groups, mut subs, mut frules, mut flits, mut fconcls) = (
-        Vec::new(),
-        Vec::new(),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    let konst = |w: Weight| match w {
-        Weight::Const(x) => x,
-        Weight::Input(_) => 1.0,
-    };
-    for (first, second, i) in keyed {
-        let i = i as usize;
+    // The group tables come from the keys alone. The rules' own data is then read in rule
+    // order and written to its sorted place: reading a large rule base in sorted order
+    // would jump between the rules and their heap-held literals and conclusions, a cache
+    // miss or more per rule (a fifth of a 126,000-rule load).
+    let (mut groups, mut subs) = (Vec::new(), Vec::new());
+    // Per rule index: its place in sorted order (u32::MAX: not flat).
+    let mut rank = vec![u32::MAX; rules.len()];
+    for (p, &(first, second, i)) in keyed.iter().enumerate() {
         if groups.last().is_none_or(|g: &FlatGroup| g.term != first) {
             groups.push(FlatGroup {
                 term: first,
@@ -443,38 +438,97 @@ fn flatten(rules: &[CRule]) -> Option<(Flat, Box<[usize]>)> {
         if g.subs.1 == g.subs.0 || subs.last().is_none_or(|s: &FlatSub| s.term != second) {
             subs.push(FlatSub {
                 term: second,
-                rules: (frules.len() as u32, frules.len() as u32),
+                rules: (p as u32, p as u32),
             });
             g.subs.1 = subs.len() as u32;
         }
-        let r = &rules[i];
+        subs.last_mut()?.rules.1 = p as u32 + 1;
+        rank[i as usize] = p as u32;
+    }
+    // Offsets of each sorted rule's extra literals and conclusions: counts in rule order,
+    // then prefix sums in sorted order (over the small count arrays, not the rules).
+    let mut counts = vec![(0u32, 0u32); rules.len()];
+    for (i, r) in rules.iter().enumerate() {
+        if rank[i] != u32::MAX {
+            if let Antecedent::Conj(lits) = &r.antecedent {
+                counts[i] = (
+                    lits.len().saturating_sub(2) as u32,
+                    r.conclusions.len() as u32,
+                );
+            }
+        }
+    }
+    let mut offsets = Vec::with_capacity(n);
+    let (mut nl, mut nc) = (0u32, 0u32);
+    for &(_, _, i) in &keyed {
+        offsets.push((nl, nc));
+        let (l, c) = counts[i as usize];
+        nl += l;
+        nc += c;
+    }
+    let konst = |w: Weight| match w {
+        Weight::Const(x) => x,
+        Weight::Input(_) => 1.0,
+    };
+    let mut frules = vec![
+        FlatRule {
+            rule: 0,
+            lits: (0, 0),
+            weight: 0.0,
+            concls: (0, 0),
+            fold: Fold::List,
+        };
+        n
+    ];
+    let mut flits = vec![0u32; nl as usize];
+    let blank = FlatConcl {
+        output: 0,
+        term: 0,
+        weight: 0.0,
+        index: 0,
+        // Set once the outputs' plans are known.
+        gterm: 0,
+        fold: Fold::List,
+        accu: SNorm::Max,
+    };
+    let mut fconcls = vec![blank.clone(); nc as usize];
+    for (i, r) in rules.iter().enumerate() {
+        let p = rank[i];
+        if p == u32::MAX {
+            continue;
+        }
         let Antecedent::Conj(lits) = &r.antecedent else {
             return None;
         };
-        let l0 = flits.len() as u32;
-        flits.extend(lits.iter().skip(2).map(|l| l.term as u32));
-        let c0 = fconcls.len() as u32;
-        for (ci, c) in r.conclusions.iter().enumerate() {
-            fconcls.push(FlatConcl {
+        let (l0, c0) = offsets[p as usize];
+        let (nl, nc) = counts[i];
+        for (slot, l) in flits[l0 as usize..(l0 + nl) as usize]
+            .iter_mut()
+            .zip(lits.iter().skip(2))
+        {
+            *slot = l.term as u32;
+        }
+        for (ci, (slot, c)) in fconcls[c0 as usize..(c0 + nc) as usize]
+            .iter_mut()
+            .zip(&r.conclusions)
+            .enumerate()
+        {
+            *slot = FlatConcl {
                 output: c.output as u32,
                 term: c.term as u32,
                 weight: konst(c.weight),
                 index: ci as u32,
-                // Set once the outputs' plans are known.
-                gterm: 0,
-                fold: Fold::List,
-                accu: SNorm::Max,
-            });
+                ..blank
+            };
         }
-        frules.push(FlatRule {
+        frules[p as usize] = FlatRule {
             rule: i as u32,
-            lits: (l0, flits.len() as u32),
+            lits: (l0, l0 + nl),
             weight: konst(r.weight),
-            concls: (c0, fconcls.len() as u32),
+            concls: (c0, c0 + nc),
             // Set once the outputs' plans are known.
             fold: Fold::List,
-        });
-        subs.last_mut()?.rules.1 = frules.len() as u32;
+        };
     }
     flat.groups = groups.into_boxed_slice();
     flat.subs = subs.into_boxed_slice();
