@@ -495,19 +495,24 @@ impl Controller {
                 *s = self.hlc.input_degree(InputId(0), *t);
             }
         }
-        let mut inp = [0.0; 2];
-        let mut out = [0.0; 1];
-        for i in 0..NQ {
+        // The six joints as six rows of one batch (the LLC's per-evaluation setup paid
+        // once); each row's torque is the bits one evaluation of that row gives.
+        let mut inp = [0.0; 2 * NQ];
+        for (i, row) in inp.chunks_exact_mut(2).enumerate() {
             let k = self.hlc_out[i];
-            inp[self.llc_slots[0]] = k * (self.q_des[i] - q[i]);
-            inp[self.llc_slots[1]] = k * (0.0 - qd[i]);
-            self.llc
-                .evaluate(&inp, &mut out)
-                .map_err(|source| Error::Fuzzy {
-                    what: format!("LLC evaluation for joint {}", i + 1),
-                    source,
-                })?;
-            tau[i] = out[0];
+            row[self.llc_slots[0]] = k * (self.q_des[i] - q[i]);
+            row[self.llc_slots[1]] = k * (0.0 - qd[i]);
+        }
+        if let Err(source) = self.llc.evaluate_many(&inp, tau) {
+            // Name the joint: the first row the engine rejects (the batch stops there).
+            let joint = inp
+                .chunks_exact(2)
+                .position(|row| self.llc.check_inputs(row).is_err())
+                .map_or(0, |i| i + 1);
+            return Err(Error::Fuzzy {
+                what: format!("LLC evaluation for joint {joint}"),
+                source,
+            });
         }
         self.last = ControlOutput {
             tau: *tau,
@@ -811,5 +816,31 @@ mod tests {
             c.evaluate(0.5, &q, &[0.0; NQ], &mut tau),
             Err(Error::Fuzzy { .. })
         ));
+    }
+
+    #[test]
+    fn a_rejected_joint_is_named() {
+        // The six joints are one batch: the error still names the joint whose row failed
+        // (the first one, here the third and the fifth are NaN).
+        for (bad, rate) in [(2, false), (4, true), (0, true)] {
+            let mut c = controller(None);
+            let mut tau = [0.0; NQ];
+            let (mut q, mut qd) = ([0.1; NQ], [0.0; NQ]);
+            if rate {
+                qd[bad] = f64::INFINITY;
+            } else {
+                q[bad] = f64::NAN;
+                q[4] = f64::NAN;
+            }
+            let err = c
+                .evaluate(0.5, &q, &qd, &mut tau)
+                .expect_err("a non-finite state is rejected")
+                .to_string();
+            assert!(
+                err.contains(&format!("joint {}", bad + 1)),
+                "joint {}: {err}",
+                bad + 1
+            );
+        }
     }
 }

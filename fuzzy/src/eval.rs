@@ -50,6 +50,59 @@ pub struct Evaluator {
     active_len: Vec<usize>,
     /// Some block is a rule table (only those read `active`).
     tables: bool,
+    /// The engine has the shape [`Evaluator::evaluate_many`] runs without the per-row
+    /// bookkeeping.
+    batch: Option<Batch>,
+}
+
+/// Most non-zero terms per input [`Batch`] keeps on the stack (bounded by the slot sizes).
+const BATCH_TERMS: usize = 16;
+
+/// An engine of a controller's shape: one enabled block, a rule table over two inputs
+/// fuzzified through slot tables whose rules fold straight into the term degrees of the
+/// one output, defuzzified from those degrees over precomputed cells. `evaluate_many`
+/// evaluates every row but the last from stack-held term lists, leaving the evaluator's
+/// readable state (degrees, fired rules) to the full evaluation of the last row.
+#[derive(Debug, Clone, Copy)]
+struct Batch {
+    block: usize,
+    /// The output's defuzzification interval.
+    span: (f64, f64),
+}
+
+impl Batch {
+    fn plan(e: &crate::engine::Inner) -> Option<Batch> {
+        if !e.bindings.is_empty() || e.lists || !e.spike_outs.is_empty() || e.outputs.len() != 1 {
+            return None;
+        }
+        let o = &e.outputs[0];
+        let span = o.span?;
+        // The interval is fixed: an empty one would always give "no rule active".
+        let empty = span.0 >= span.1 || span.0.is_nan() || span.1.is_nan();
+        if !o.enabled || !o.direct || o.spikes.is_some() || o.cells.is_none() || empty {
+            return None;
+        }
+        let mut enabled = e.blocks.iter().enumerate().filter(|(_, b)| b.enabled);
+        let (block, b) = enabled.next()?;
+        if enabled.next().is_some() || b.flat.is_none() {
+            return None;
+        }
+        let g = b.grid.as_ref()?;
+        if g.dims.len() != 2
+            || g.cells
+                .iter()
+                .any(|c| c.rule != NO_RULE && c.gterm == NO_TERM)
+        {
+            return None;
+        }
+        for d in g.dims.iter() {
+            let ci = e.inputs.get(d.input as usize)?;
+            if !ci.enabled || ci.seg.as_ref()?.max_entries() > BATCH_TERMS {
+                return None;
+            }
+        }
+        Some(Batch { block, span })
+    }
 }
 
 impl Evaluator {
@@ -80,6 +133,7 @@ impl Evaluator {
             active: vec![(0, 0.0); e.in_terms.len()],
             active_len: vec![0; n_in],
             tables: e.blocks.iter().any(|b| b.grid.is_some()),
+            batch: Batch::plan(e),
             slots: vec![0; n_in],
             touched: e
                 .blocks
@@ -131,20 +185,23 @@ impl Evaluator {
         }
         self.load(inputs)?;
         self.run();
-        if let ([o], [v]) = (&mut *outputs, &self.outputs[..]) {
-            // One output (a controller's torque): no call to memcpy.
-            *o = *v;
-        } else {
-            outputs.copy_from_slice(&self.outputs);
-        }
+        copy_out(&self.outputs, outputs);
         Ok(())
     }
 
     /// Evaluates many rows: `inputs` row-major with one row per evaluation,
-    /// `outputs` likewise. NC state carries over from row to row.
+    /// `outputs` likewise. Every row's outputs are those [`Evaluator::evaluate`] gives on
+    /// that row, bit for bit; NC state carries over from row to row, and afterwards the
+    /// evaluator reads back (degrees, fired rules, outputs) as after evaluating the last
+    /// row alone. Allocates nothing. The lengths are checked once, and for engines of a
+    /// controller's shape (one rule table over two inputs, one output) every row but the
+    /// last skips the bookkeeping only the read-back needs.
     ///
     /// # Errors
-    /// As [`Evaluator::evaluate`]; rows before a failing row have been written.
+    /// As [`Evaluator::evaluate`]: [`Error::LengthMismatch`] (nothing evaluated), or
+    /// [`Error::NonFiniteInput`] for the first row with a NaN or infinite enabled input;
+    /// the rows before it have been written (and the evaluator is as after the last of
+    /// them), that row and the ones after it have not.
     pub fn evaluate_many(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
         let (ni, no) = (self.inputs.len(), self.outputs.len());
         let rows = inputs
@@ -165,13 +222,131 @@ impl Evaluator {
                 found: outputs.len(),
             });
         }
-        for r in 0..rows {
-            self.evaluate(
-                &inputs[r * ni..(r + 1) * ni],
-                &mut outputs[r * no..(r + 1) * no],
-            )?;
+        let row = |r: usize| inputs.get(r * ni..(r + 1) * ni).unwrap_or(&[]);
+        // The rows before the first rejected one are evaluated, as row by row.
+        let bad = (0..rows).find(|&r| self.rejects(row(r)));
+        let good = bad.unwrap_or(rows);
+        if let Some(last) = good.checked_sub(1) {
+            if let (Some(p), 1) = (self.batch, no) {
+                // The last full evaluation left its term degrees; `batch_row` starts from
+                // 0 and leaves 0.
+                self.out_deg.fill(0.0);
+                for (r, out) in outputs[..last].iter_mut().enumerate() {
+                    *out = self.batch_row(p, row(r));
+                }
+            } else {
+                for r in 0..last {
+                    self.load_values(row(r));
+                    self.run();
+                    copy_out(&self.outputs, &mut outputs[r * no..(r + 1) * no]);
+                }
+            }
+            self.load_values(row(last));
+            self.run();
+            copy_out(&self.outputs, &mut outputs[last * no..(last + 1) * no]);
         }
-        Ok(())
+        match bad {
+            Some(r) => self.check_values(row(r)),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether [`Evaluator::evaluate_many`] evaluates the rows before the last without
+    /// the per-row bookkeeping (the engine has a controller's shape). For tests and
+    /// instruction counts; the results are the same either way.
+    pub fn batches_rows(&self) -> bool {
+        self.batch.is_some() && self.outputs.len() == 1
+    }
+
+    /// Checks one row of inputs as [`Evaluator::evaluate`] does, evaluating nothing: the
+    /// error `evaluate` would return for it, if any (to find which row of
+    /// [`Evaluator::evaluate_many`] was rejected).
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] or [`Error::NonFiniteInput`], as [`Evaluator::evaluate`].
+    pub fn check_inputs(&self, inputs: &[f64]) -> Result<(), Error> {
+        self.check(inputs)
+    }
+
+    /// One row of a [`Batch`] engine (finite inputs): its output value, with the NC state
+    /// updated and nothing else that can be read back touched. The arithmetic is that of
+    /// `fuzzify`, `run_grid` / `fire_cell` and `defuzzify` in the same order, so the
+    /// value is the same bits.
+    #[inline]
+    fn batch_row(&mut self, p: Batch, row: &[f64]) -> f64 {
+        let e = &*self.engine.inner;
+        let b = &e.blocks[p.block];
+        // (`Batch::plan` checked the shape.)
+        let Some(g) = &b.grid else {
+            return f64::NAN;
+        };
+        let [d0, d1] = &g.dims[..] else {
+            return f64::NAN;
+        };
+        let mut lists = [[(0u32, 0.0f64); BATCH_TERMS]; 2];
+        let mut lens = [0usize; 2];
+        for (k, d) in [d0, d1].into_iter().enumerate() {
+            let i = d.input as usize;
+            let ci = &e.inputs[i];
+            let (Some(seg), Some(&x)) = (&ci.seg, row.get(i)) else {
+                continue;
+            };
+            let x = clamp_input(ci, x);
+            let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
+            let mut n = 0;
+            for en in seg.entries(seg.slot(x)) {
+                let d = en.degree(terms, x);
+                if let Some(a) = lists[k].get_mut(n) {
+                    *a = (en.term, d);
+                }
+                n += usize::from(d > 0.0);
+            }
+            lens[k] = n.min(BATCH_TERMS);
+        }
+        let o = &e.outputs[0];
+        let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
+        let min = b.and == TNorm::Min;
+        for &(ia, da) in &lists[0][..lens[0]] {
+            let r0 = ia * d0.stride;
+            for &(ib, db) in &lists[1][..lens[1]] {
+                let c = &g.cells[(r0 + ib * d1.stride) as usize];
+                if c.rule == NO_RULE {
+                    continue;
+                }
+                let t = if min {
+                    if da < db {
+                        da
+                    } else {
+                        db
+                    }
+                } else {
+                    b.and.apply(da, db)
+                };
+                let w = t * c.weight * c.cweight;
+                if let Some(d) = od.get_mut((c.gterm as usize).wrapping_sub(o.term_start)) {
+                    *d = if w > *d { w } else { *d };
+                }
+            }
+        }
+        let view = OutputView {
+            plan: o.plan,
+            defuzzifier: o.defuzzifier,
+            accumulation: o.accumulation,
+            lo: p.span.0,
+            hi: p.span.1,
+            resolution: o.resolution,
+            terms: &self.out_terms[o.term_start..o.term_start + o.n_terms],
+            verts: &self.verts[o.term_start..o.term_start + o.n_terms],
+            cells: o.cells.as_ref(),
+            blocks: &e.blocks,
+        };
+        let value = defuzzify_direct(&view, od, o.direct_act, &mut self.scratch);
+        // For the next batch row (`fire` clears them anyway).
+        for d in od.iter_mut() {
+            *d = 0.0;
+        }
+        finish(o, &mut self.outputs[0], &mut self.has_prev[0], value);
+        self.outputs[0]
     }
 
     /// Sets one input by name for [`Evaluator::process`].
@@ -370,6 +545,13 @@ impl Evaluator {
 
     fn load(&mut self, inputs: &[f64]) -> Result<(), Error> {
         self.check(inputs)?;
+        self.load_values(inputs);
+        Ok(())
+    }
+
+    /// Copies and clamps a checked row of inputs.
+    #[inline(always)]
+    fn load_values(&mut self, inputs: &[f64]) {
         for ((ci, dst), &x) in self
             .engine
             .inner
@@ -380,7 +562,6 @@ impl Evaluator {
         {
             *dst = clamp_input(ci, x);
         }
-        Ok(())
     }
 
     fn check(&self, inputs: &[f64]) -> Result<(), Error> {
@@ -392,6 +573,23 @@ impl Evaluator {
                 found: inputs.len(),
             });
         }
+        self.check_values(inputs)
+    }
+
+    /// A row (of the right length) [`Evaluator::check_values`] rejects.
+    #[inline]
+    fn rejects(&self, inputs: &[f64]) -> bool {
+        let e = &self.engine.inner;
+        e.inputs
+            .iter()
+            .zip(inputs)
+            .any(|(ci, &x)| ci.enabled && !x.is_finite())
+    }
+
+    /// The finiteness part of [`Evaluator::check`] (the length is right).
+    #[inline]
+    fn check_values(&self, inputs: &[f64]) -> Result<(), Error> {
+        let e = &self.engine.inner;
         for (i, (ci, &x)) in e.inputs.iter().zip(inputs).enumerate() {
             if ci.enabled && !x.is_finite() {
                 return Err(Error::NonFiniteInput {
@@ -743,6 +941,17 @@ impl Evaluator {
             };
             finish(o, &mut self.outputs[oi], &mut self.has_prev[oi], value);
         }
+    }
+}
+
+/// Copies the outputs of an evaluation (equal lengths).
+#[inline(always)]
+fn copy_out(from: &[f64], to: &mut [f64]) {
+    if let ([o], [v]) = (&mut *to, from) {
+        // One output (a controller's torque): no call to memcpy.
+        *o = *v;
+    } else {
+        to.copy_from_slice(from);
     }
 }
 

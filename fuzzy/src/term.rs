@@ -867,6 +867,15 @@ impl Segments {
         }
     }
 
+    /// The most entries any slot has.
+    pub fn max_entries(&self) -> usize {
+        self.slots
+            .iter()
+            .map(|&(a, b)| (b - a) as usize)
+            .max()
+            .unwrap_or(0)
+    }
+
     /// The entries of a slot.
     #[inline]
     pub fn entries(&self, slot: usize) -> &[Entry] {

@@ -1,7 +1,8 @@
-//! `Evaluator::evaluate` must not allocate: counted with a global allocator wrapper.
+//! `Evaluator::evaluate` and `Evaluator::evaluate_many` must not allocate: counted with a
+//! global allocator wrapper.
 #![allow(clippy::unwrap_used)]
 
-use fuzzy::samples::{grid3, pd, tipper};
+use fuzzy::samples::{grid3, llc, pd, tipper};
 use fuzzy::*;
 
 fn assert_no_alloc(def: EngineDef, rows: &[Vec<f64>]) {
@@ -9,6 +10,10 @@ fn assert_no_alloc(def: EngineDef, rows: &[Vec<f64>]) {
     let engine = def.build().unwrap();
     let mut ev = engine.evaluator();
     let mut out = vec![0.0; engine.num_outputs()];
+    // The same rows as batches of six (a controller's joints), and one batch of all.
+    let flat: Vec<f64> = rows.concat();
+    let mut many = vec![0.0; rows.len() * engine.num_outputs()];
+    let per = 6 * engine.num_inputs();
     let info = allocation_counter::measure(|| {
         for _ in 0..20 {
             for r in rows {
@@ -16,6 +21,13 @@ fn assert_no_alloc(def: EngineDef, rows: &[Vec<f64>]) {
             }
         }
         ev.process().unwrap();
+        for (x, y) in flat
+            .chunks(per)
+            .zip(many.chunks_mut(6 * engine.num_outputs()))
+        {
+            ev.evaluate_many(x, y).unwrap();
+        }
+        ev.evaluate_many(&flat, &mut many).unwrap();
     });
     assert_eq!(
         info.count_total, 0,
@@ -46,6 +58,9 @@ fn sample_engines_do_not_allocate() {
     assert_no_alloc(pd(), &grid(9, -1.2, 1.2, 2));
     assert_no_alloc(tipper(), &grid(5, 0.0, 10.0, 3));
     assert_no_alloc(grid3(), &grid(5, -1.0, 1.0, 3));
+    // The batch path of `evaluate_many` (a controller's shape).
+    assert!(llc().build().unwrap().evaluator().batches_rows());
+    assert_no_alloc(llc(), &grid(13, -1.2, 1.2, 2));
 }
 
 #[test]
