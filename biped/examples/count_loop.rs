@@ -12,7 +12,8 @@
 //! dynamics-only floor), `step N` (N closed-loop RK4 steps with the controller in every
 //! stage and projection after each step, as `scenarios/paper-swapped.toml`) and `sim N`
 //! (the whole `paper-swapped.toml` run shortened to N ms); `hlc N` and `llc N` evaluate one
-//! shipped engine alone. Run a mode twice with different counts and divide the difference
+//! shipped engine alone, and `llc6 N` runs N batches of six LLC rows (one per joint, as the
+//! controller does) through `Evaluator::evaluate_many`. Run a mode twice with different counts and divide the difference
 //! of the totals by the difference of the counts. The last line printed ends with
 //! `loop_s S`, the wall time of the loop alone (setup excluded).
 
@@ -161,6 +162,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 check += black_box(out[0]);
             }
         }
+        "llc6" => {
+            // Six joints' rows per batch, the same rows as `llc` (row j of batch k is
+            // evaluation 6k + j there).
+            use biped::controller::{FclSource, BUILTIN_LLC_SWAPPED};
+            let engine =
+                fuzzy::Engine::new(FclSource::builtin("llc", BUILTIN_LLC_SWAPPED).parse()?)?;
+            let mut ev = engine.evaluator();
+            let mut rows = [0.0; 12];
+            let mut out = [0.0; 6];
+            for k in 0..n {
+                for (j, r) in rows.chunks_exact_mut(2).enumerate() {
+                    let x = ((6 * k + j) % 97) as f64 / 97.0;
+                    r.copy_from_slice(&[0.4 * x - 0.2, 0.3 - 0.6 * x]);
+                }
+                ev.evaluate_many(black_box(&rows), &mut out)?;
+                check += black_box(out.iter().sum::<f64>());
+            }
+        }
         "sim" => {
             let root = Path::new(env!("CARGO_MANIFEST_DIR"));
             let scenario = Scenario::load(&root.join("scenarios/paper-swapped.toml"))?;
@@ -171,7 +190,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let run = Prepared::new(&scenario, "swapped", &opts)?.run(&opts)?;
             check = run.trajectory.samples.len() as f64;
         }
-        other => return Err(format!("unknown mode {other}: dyn, ctrl, pd, step or sim").into()),
+        other => {
+            return Err(
+                format!("unknown mode {other}: dyn, ctrl, pd, step, sim, hlc, llc or llc6").into(),
+            )
+        }
     }
     let loop_s = started.elapsed().as_secs_f64();
     println!("{mode}: {n}, checksum {check:.12}, loop_s {loop_s:.6}");

@@ -231,9 +231,7 @@ impl Evaluator {
                 // The last full evaluation left its term degrees; `batch_row` starts from
                 // 0 and leaves 0.
                 self.out_deg.fill(0.0);
-                for (r, out) in outputs[..last].iter_mut().enumerate() {
-                    *out = self.batch_row(p, row(r));
-                }
+                self.batch_rows(p, &inputs[..last * ni], ni, &mut outputs[..last]);
             } else {
                 for r in 0..last {
                     self.load_values(row(r));
@@ -268,66 +266,32 @@ impl Evaluator {
         self.check(inputs)
     }
 
-    /// One row of a [`Batch`] engine (finite inputs): its output value, with the NC state
-    /// updated and nothing else that can be read back touched. The arithmetic is that of
-    /// `fuzzify`, `run_grid` / `fire_cell` and `defuzzify` in the same order, so the
-    /// value is the same bits.
-    #[inline]
-    fn batch_row(&mut self, p: Batch, row: &[f64]) -> f64 {
+    /// Rows of a [`Batch`] engine (finite inputs, `inputs` row-major with `ni` per row,
+    /// one output per row into `outputs`): the NC state updated and nothing else that
+    /// can be read back touched. The arithmetic is that of `fuzzify`, `run_grid` /
+    /// `fire_cell` and `defuzzify` in the same order, so every value is the same bits.
+    /// Everything that does not depend on the row is looked up once.
+    fn batch_rows(&mut self, p: Batch, inputs: &[f64], ni: usize, outputs: &mut [f64]) {
         let e = &*self.engine.inner;
         let b = &e.blocks[p.block];
         // (`Batch::plan` checked the shape.)
         let Some(g) = &b.grid else {
-            return f64::NAN;
+            return;
         };
         let [d0, d1] = &g.dims[..] else {
-            return f64::NAN;
+            return;
         };
-        let mut lists = [[(0u32, 0.0f64); BATCH_TERMS]; 2];
-        let mut lens = [0usize; 2];
-        for (k, d) in [d0, d1].into_iter().enumerate() {
-            let i = d.input as usize;
-            let ci = &e.inputs[i];
-            let (Some(seg), Some(&x)) = (&ci.seg, row.get(i)) else {
-                continue;
-            };
-            let x = clamp_input(ci, x);
-            let terms = &self.in_terms[ci.term_start..ci.term_start + ci.n_terms];
-            let mut n = 0;
-            for en in seg.entries(seg.slot(x)) {
-                let d = en.degree(terms, x);
-                if let Some(a) = lists[k].get_mut(n) {
-                    *a = (en.term, d);
-                }
-                n += usize::from(d > 0.0);
-            }
-            lens[k] = n.min(BATCH_TERMS);
-        }
+        let (i0, i1) = (d0.input as usize, d1.input as usize);
+        let (c0, c1) = (&e.inputs[i0], &e.inputs[i1]);
+        let (Some(s0), Some(s1), false) = (&c0.seg, &c1.seg, ni == 0) else {
+            return;
+        };
+        let t0 = &self.in_terms[c0.term_start..c0.term_start + c0.n_terms];
+        let t1 = &self.in_terms[c1.term_start..c1.term_start + c1.n_terms];
+        let (st0, st1) = (d0.stride, d1.stride);
+        let cells = &g.cells[..];
         let o = &e.outputs[0];
         let od = &mut self.out_deg[o.term_start..o.term_start + o.n_terms];
-        let min = b.and == TNorm::Min;
-        for &(ia, da) in &lists[0][..lens[0]] {
-            let r0 = ia * d0.stride;
-            for &(ib, db) in &lists[1][..lens[1]] {
-                let c = &g.cells[(r0 + ib * d1.stride) as usize];
-                if c.rule == NO_RULE {
-                    continue;
-                }
-                let t = if min {
-                    if da < db {
-                        da
-                    } else {
-                        db
-                    }
-                } else {
-                    b.and.apply(da, db)
-                };
-                let w = t * c.weight * c.cweight;
-                if let Some(d) = od.get_mut((c.gterm as usize).wrapping_sub(o.term_start)) {
-                    *d = if w > *d { w } else { *d };
-                }
-            }
-        }
         let view = OutputView {
             plan: o.plan,
             defuzzifier: o.defuzzifier,
@@ -340,13 +304,65 @@ impl Evaluator {
             cells: o.cells.as_ref(),
             blocks: &e.blocks,
         };
-        let value = defuzzify_direct(&view, od, o.direct_act, &mut self.scratch);
-        // For the next batch row (`fire` clears them anyway).
-        for d in od.iter_mut() {
-            *d = 0.0;
+        let min = b.and == TNorm::Min;
+        let (out, has_prev) = (&mut self.outputs[0], &mut self.has_prev[0]);
+        // The non-zero terms of one input, compacted as `fuzzify` does.
+        let fuzzify = |seg: &crate::term::Segments,
+                       terms: &[Mf],
+                       ci: &crate::engine::CInput,
+                       x: f64,
+                       list: &mut [(u32, f64); BATCH_TERMS]| {
+            let x = clamp_input(ci, x);
+            let mut n = 0;
+            for en in seg.entries(seg.slot(x)) {
+                let d = en.degree(terms, x);
+                if let Some(a) = list.get_mut(n) {
+                    *a = (en.term, d);
+                }
+                n += usize::from(d > 0.0);
+            }
+            n.min(BATCH_TERMS)
+        };
+        let mut l0 = [(0u32, 0.0f64); BATCH_TERMS];
+        let mut l1 = [(0u32, 0.0f64); BATCH_TERMS];
+        for (row, y) in inputs.chunks_exact(ni).zip(outputs.iter_mut()) {
+            let (Some(&x0), Some(&x1)) = (row.get(i0), row.get(i1)) else {
+                continue;
+            };
+            let n0 = fuzzify(s0, t0, c0, x0, &mut l0);
+            let n1 = fuzzify(s1, t1, c1, x1, &mut l1);
+            for &(ia, da) in &l0[..n0] {
+                let r0 = ia * st0;
+                for &(ib, db) in &l1[..n1] {
+                    let Some(c) = cells.get((r0 + ib * st1) as usize) else {
+                        continue;
+                    };
+                    if c.rule == NO_RULE {
+                        continue;
+                    }
+                    let t = if min {
+                        if da < db {
+                            da
+                        } else {
+                            db
+                        }
+                    } else {
+                        b.and.apply(da, db)
+                    };
+                    let w = t * c.weight * c.cweight;
+                    if let Some(d) = od.get_mut((c.gterm as usize).wrapping_sub(o.term_start)) {
+                        *d = if w > *d { w } else { *d };
+                    }
+                }
+            }
+            let value = defuzzify_direct(&view, od, o.direct_act, &mut self.scratch);
+            // For the next row (`fire` clears them anyway).
+            for d in od.iter_mut() {
+                *d = 0.0;
+            }
+            finish(o, out, has_prev, value);
+            *y = *out;
         }
-        finish(o, &mut self.outputs[0], &mut self.has_prev[0], value);
-        self.outputs[0]
     }
 
     /// Sets one input by name for [`Evaluator::process`].
