@@ -7,33 +7,11 @@
 use fuzzy::*;
 use proptest::prelude::*;
 
-/// A small deterministic generator: proptest picks the seed (and shrinks it).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 11
-    }
-    fn unit(&mut self) -> f64 {
-        self.next() as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-}
+mod common;
+use common::{shape, Rng};
 
 /// An input term on about `[-1, 1]`: a partition member (as controllers have), or a
-/// random piecewise-linear shape with steps and flat ends, or now and then a smooth one.
+/// random shape from the shared generator (steps, flat ends, now and then a smooth one).
 fn in_shape(r: &mut Rng, k: usize, n: usize, partition: bool) -> Shape {
     let step = 2.0 / (n - 1) as f64;
     if partition {
@@ -44,30 +22,7 @@ fn in_shape(r: &mut Rng, k: usize, n: usize, partition: bool) -> Shape {
             _ => Shape::triangle(c - step, c, c + step),
         };
     }
-    let a = r.range(-1.2, 0.8);
-    let w = |r: &mut Rng| r.range(0.05, 0.8);
-    match r.below(5) {
-        0 => {
-            let (b, c) = (w(r), w(r));
-            Shape::triangle(a, a + b, a + b + c)
-        }
-        1 => {
-            let (b, c, d) = (w(r), w(r), w(r));
-            Shape::trapezoid(a, a + b, a + b + c, a + b + c + d)
-        }
-        2 | 3 => {
-            let mut x = a;
-            let mut pts = Vec::new();
-            for _ in 0..1 + r.below(5) {
-                pts.push((x, r.unit()));
-                if !r.chance(0.2) {
-                    x += w(r);
-                }
-            }
-            Shape::points(&pts)
-        }
-        _ => Shape::gaussian(a, w(r)),
-    }
+    shape(r, true)
 }
 
 /// A controller-shaped engine: two inputs (now and then a third no rule reads), one rule
