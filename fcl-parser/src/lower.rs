@@ -212,6 +212,90 @@ impl Cx<'_> {
         v.sort();
         list(v.into_iter().map(|(_, n)| n))
     }
+
+    /// The index of the variable a FUZZIFY (`side` input) or DEFUZZIFY (output) block
+    /// names, or `None` after an error: not declared, declared on the other side, or a
+    /// second block for it (`seen` maps indices to the first block's span).
+    fn block_variable(
+        &mut self,
+        var: &Ident,
+        span: Span,
+        side: VarSide,
+        seen: &mut HashMap<usize, Span>,
+    ) -> Option<usize> {
+        let (block, section, what, plural, note) = match side {
+            VarSide::Input => (
+                "FUZZIFY",
+                "VAR_INPUT",
+                "input",
+                "inputs",
+                "declared here; FUZZIFY is for VAR_INPUT, DEFUZZIFY for VAR_OUTPUT",
+            ),
+            VarSide::Output => (
+                "DEFUZZIFY",
+                "VAR_OUTPUT",
+                "output",
+                "outputs",
+                "declared here; DEFUZZIFY is for VAR_OUTPUT",
+            ),
+        };
+        let idx = match (self.lookup(var), side) {
+            (
+                Some(Sym {
+                    kind: SymKind::Input(i),
+                    ..
+                }),
+                VarSide::Input,
+            )
+            | (
+                Some(Sym {
+                    kind: SymKind::Output(i),
+                    ..
+                }),
+                VarSide::Output,
+            ) => i,
+            (Some(s), _) => {
+                self.err(
+                    Diagnostic::error(
+                        var.span,
+                        format!("{block} `{}`: not an {what} variable", var.name),
+                    )
+                    .with_note_at(s.span, note),
+                );
+                return None;
+            }
+            (None, _) => {
+                let names = self.names_of(|k| match side {
+                    VarSide::Input => matches!(k, SymKind::Input(_)),
+                    VarSide::Output => matches!(k, SymKind::Output(_)),
+                });
+                self.err(
+                    Diagnostic::error(
+                        var.span,
+                        format!("{block} `{}`: no such {what} variable", var.name),
+                    )
+                    .with_label(format!("not declared in {section}"))
+                    .with_note(format!("the {plural} are: {names}")),
+                );
+                return None;
+            }
+        };
+        if let Some(prev) = seen.insert(idx, span) {
+            self.err(
+                Diagnostic::error(var.span, format!("second {block} block for `{}`", var.name))
+                    .with_note_at(prev, "the first one is here"),
+            );
+            return None;
+        }
+        Some(idx)
+    }
+}
+
+/// Which side of the engine a FUZZIFY or DEFUZZIFY block's variable must be on.
+#[derive(Clone, Copy)]
+enum VarSide {
+    Input,
+    Output,
 }
 
 fn list<'a>(names: impl Iterator<Item = &'a str>) -> String {
@@ -383,47 +467,10 @@ fn lower_block(
     for item in &fb.items {
         match item {
             FbItem::Fuzzify(b) => {
-                let idx = match cx.lookup(&b.var) {
-                    Some(Sym {
-                        kind: SymKind::Input(i),
-                        ..
-                    }) => i,
-                    Some(s) => {
-                        cx.err(
-                            Diagnostic::error(
-                                b.var.span,
-                                format!("FUZZIFY `{}`: not an input variable", b.var.name),
-                            )
-                            .with_note_at(
-                                s.span,
-                                "declared here; FUZZIFY is for VAR_INPUT, DEFUZZIFY for VAR_OUTPUT",
-                            ),
-                        );
-                        continue;
-                    }
-                    None => {
-                        let names = cx.names_of(|k| matches!(k, SymKind::Input(_)));
-                        cx.err(
-                            Diagnostic::error(
-                                b.var.span,
-                                format!("FUZZIFY `{}`: no such input variable", b.var.name),
-                            )
-                            .with_label("not declared in VAR_INPUT")
-                            .with_note(format!("the inputs are: {names}")),
-                        );
-                        continue;
-                    }
-                };
-                if let Some(prev) = fuzzified.insert(idx, b.span) {
-                    cx.err(
-                        Diagnostic::error(
-                            b.var.span,
-                            format!("second FUZZIFY block for `{}`", b.var.name),
-                        )
-                        .with_note_at(prev, "the first one is here"),
-                    );
+                let Some(idx) = cx.block_variable(&b.var, b.span, VarSide::Input, &mut fuzzified)
+                else {
                     continue;
-                }
+                };
                 let name = inputs[idx].name.clone();
                 let mut range = input_ranges[idx].take();
                 for it in &b.items {
@@ -469,44 +516,11 @@ fn lower_block(
                 }
             }
             FbItem::Defuzzify(b) => {
-                let idx = match cx.lookup(&b.var) {
-                    Some(Sym {
-                        kind: SymKind::Output(i),
-                        ..
-                    }) => i,
-                    Some(s) => {
-                        cx.err(
-                            Diagnostic::error(
-                                b.var.span,
-                                format!("DEFUZZIFY `{}`: not an output variable", b.var.name),
-                            )
-                            .with_note_at(s.span, "declared here; DEFUZZIFY is for VAR_OUTPUT"),
-                        );
-                        continue;
-                    }
-                    None => {
-                        let names = cx.names_of(|k| matches!(k, SymKind::Output(_)));
-                        cx.err(
-                            Diagnostic::error(
-                                b.var.span,
-                                format!("DEFUZZIFY `{}`: no such output variable", b.var.name),
-                            )
-                            .with_label("not declared in VAR_OUTPUT")
-                            .with_note(format!("the outputs are: {names}")),
-                        );
-                        continue;
-                    }
-                };
-                if let Some(prev) = defuzzified.insert(idx, b.span) {
-                    cx.err(
-                        Diagnostic::error(
-                            b.var.span,
-                            format!("second DEFUZZIFY block for `{}`", b.var.name),
-                        )
-                        .with_note_at(prev, "the first one is here"),
-                    );
+                let Some(idx) =
+                    cx.block_variable(&b.var, b.span, VarSide::Output, &mut defuzzified)
+                else {
                     continue;
-                }
+                };
                 let name = outputs[idx].name.clone();
                 let mut range = output_ranges[idx].take();
                 let mut method = None;
