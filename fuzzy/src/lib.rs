@@ -10,6 +10,10 @@
 //!   piecewise linear (point lists, triangles, trapezoids, rectangles, ramps; MIN or PROD
 //!   activation; MAX or sum accumulation) are defuzzified exactly in closed form, others
 //!   with the midpoint rule at [`OutputVariable::resolution`].
+//! - [`Evaluator::evaluate_many`] evaluates many rows (a controller's joints) with the
+//!   results of row-by-row [`Evaluator::evaluate`], bit for bit, paying the per-call
+//!   checks once; an engine of a controller's shape (one rule table over two inputs, one
+//!   output) evaluates its rows without the bookkeeping only the read-back needs.
 //!
 //! ```
 //! use fuzzy::*;
