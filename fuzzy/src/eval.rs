@@ -202,6 +202,38 @@ impl Evaluator {
     /// [`Error::NonFiniteInput`] for the first row with a NaN or infinite enabled input;
     /// the rows before it have been written (and the evaluator is as after the last of
     /// them), that row and the ones after it have not.
+    ///
+    /// ```
+    /// use fuzzy::*;
+    ///
+    /// let engine = EngineDef::new("p")
+    ///     .input(InputVariable::new("e", -1.0, 1.0)
+    ///         .term("neg", Shape::triangle(-2.0, -1.0, 1.0))
+    ///         .term("pos", Shape::triangle(-1.0, 1.0, 2.0)))
+    ///     .output(OutputVariable::new("u", -1.0, 1.0)
+    ///         .term("down", Shape::triangle(-1.0, -0.5, 0.0))
+    ///         .term("up", Shape::triangle(0.0, 0.5, 1.0)))
+    ///     .rule_block(RuleBlock::new("r")
+    ///         .rule(Rule::new(Expr::is("e", "neg"), "u", "up"))
+    ///         .rule(Rule::new(Expr::is("e", "pos"), "u", "down")))
+    ///     .build()?;
+    /// let mut ev = engine.evaluator();
+    /// // Three rows of one input each, three outputs: the same as three `evaluate` calls.
+    /// let rows = [-0.5, 0.0, 0.7];
+    /// let mut u = [0.0; 3];
+    /// ev.evaluate_many(&rows, &mut u)?;
+    /// for (x, y) in rows.iter().zip(u) {
+    ///     let mut one = [0.0];
+    ///     ev.evaluate(&[*x], &mut one)?;
+    ///     assert_eq!(one[0].to_bits(), y.to_bits());
+    /// }
+    /// assert!(u[0] > 0.0 && u[2] < 0.0);
+    ///
+    /// // A NaN in row 1: row 0 is written, then the error names the input.
+    /// let err = ev.evaluate_many(&[0.2, f64::NAN, 0.3], &mut u).unwrap_err();
+    /// assert!(matches!(err, Error::NonFiniteInput { .. }));
+    /// # Ok::<(), fuzzy::Error>(())
+    /// ```
     pub fn evaluate_many(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
         let (ni, no) = (self.inputs.len(), self.outputs.len());
         let rows = inputs
