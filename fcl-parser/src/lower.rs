@@ -239,36 +239,22 @@ impl Cx<'_> {
                 "declared here; DEFUZZIFY is for VAR_OUTPUT",
             ),
         };
-        let idx = match (self.lookup(var), side) {
-            (
-                Some(Sym {
-                    kind: SymKind::Input(i),
-                    ..
-                }),
-                VarSide::Input,
-            )
-            | (
-                Some(Sym {
-                    kind: SymKind::Output(i),
-                    ..
-                }),
-                VarSide::Output,
-            ) => i,
-            (Some(s), _) => {
-                self.err(
-                    Diagnostic::error(
-                        var.span,
-                        format!("{block} `{}`: not an {what} variable", var.name),
-                    )
-                    .with_note_at(s.span, note),
-                );
-                return None;
-            }
-            (None, _) => {
-                let names = self.names_of(|k| match side {
-                    VarSide::Input => matches!(k, SymKind::Input(_)),
-                    VarSide::Output => matches!(k, SymKind::Output(_)),
-                });
+        let idx = match self.lookup(var) {
+            Some(s) => match side.index(&s.kind) {
+                Some(i) => i,
+                None => {
+                    self.err(
+                        Diagnostic::error(
+                            var.span,
+                            format!("{block} `{}`: not an {what} variable", var.name),
+                        )
+                        .with_note_at(s.span, note),
+                    );
+                    return None;
+                }
+            },
+            None => {
+                let names = self.names_of(|k| side.index(k).is_some());
                 self.err(
                     Diagnostic::error(
                         var.span,
@@ -296,6 +282,16 @@ impl Cx<'_> {
 enum VarSide {
     Input,
     Output,
+}
+
+impl VarSide {
+    /// The variable's index if `kind` is a variable of this side.
+    fn index(self, kind: &SymKind) -> Option<usize> {
+        match (self, kind) {
+            (VarSide::Input, SymKind::Input(i)) | (VarSide::Output, SymKind::Output(i)) => Some(*i),
+            _ => None,
+        }
+    }
 }
 
 fn list<'a>(names: impl Iterator<Item = &'a str>) -> String {

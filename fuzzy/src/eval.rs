@@ -229,9 +229,14 @@ impl Evaluator {
     /// }
     /// assert!(u[0] > 0.0 && u[2] < 0.0);
     ///
-    /// // A NaN in row 1: row 0 is written, then the error names the input.
+    /// // A NaN in row 1: row 0 is written, rows 1 and 2 are not, the error names the input.
+    /// let before = u;
     /// let err = ev.evaluate_many(&[0.2, f64::NAN, 0.3], &mut u).unwrap_err();
-    /// assert!(matches!(err, Error::NonFiniteInput { .. }));
+    /// assert!(matches!(err, Error::NonFiniteInput { ref variable, .. } if variable == "e"));
+    /// let mut one = [0.0];
+    /// ev.evaluate(&[0.2], &mut one)?;
+    /// assert_eq!(u[0].to_bits(), one[0].to_bits());
+    /// assert_eq!(u[1..], before[1..]);
     /// # Ok::<(), fuzzy::Error>(())
     /// ```
     pub fn evaluate_many(&mut self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
